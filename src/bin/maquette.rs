@@ -1,0 +1,2 @@
+//! The `maquette` command-line tool.
+fn main() {}

@@ -1,0 +1,1 @@
+//! The camera: resolving position, framing and projection from the config.

@@ -1,0 +1,1 @@
+//! Measurements of a mesh: bounding box, surface area, volume, centroid.

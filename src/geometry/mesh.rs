@@ -1,0 +1,180 @@
+//! The mesh: structure-of-arrays vertex and face attributes, recentred in f64.
+
+/// A triangle mesh (or a point set, when `indices` is empty) with one `Vec`
+/// per attribute.
+///
+/// Positions are stored relative to `origin` (the bounding-box centre of the
+/// file's coordinates, computed in f64), so a model far from the origin keeps
+/// its f32 precision. World position = `origin + positions[i]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions relative to `origin`.
+    pub positions: Vec<[f32; 3]>,
+    /// The f64 offset removed from every position before the f32 conversion.
+    pub origin: [f64; 3],
+    /// Per-vertex normals given by the file (unit length), if any.
+    pub normals: Option<Vec<[f32; 3]>>,
+    /// Per-vertex colours from the file, sRGB-encoded in 0..=1.
+    pub vertex_colors: Option<Vec<[f32; 3]>>,
+    /// Triangles as indices into the vertex attributes.
+    pub indices: Vec<[u32; 3]>,
+    /// Per-face colours from the file (STL RGB565), sRGB-encoded in 0..=1.
+    pub face_colors: Option<Vec<[f32; 3]>>,
+    /// Per-face group id into `group_names` (OBJ `g`/`o`), if the file has groups.
+    pub face_groups: Option<Vec<u16>>,
+    pub group_names: Vec<String>,
+    /// Per-face material id into `material_names` (OBJ `usemtl`), if any.
+    pub face_materials: Option<Vec<u16>>,
+    pub material_names: Vec<String>,
+    /// Vertices or faces dropped because a coordinate was NaN or infinite.
+    pub skipped_nonfinite: usize,
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// A file with vertices and no faces (a PLY point cloud).
+    pub fn is_point_set(&self) -> bool {
+        self.indices.is_empty() && !self.positions.is_empty()
+    }
+
+    /// The world-space position of vertex `i` in f64.
+    pub fn world_position(&self, i: usize) -> [f64; 3] {
+        let p = self.positions[i];
+        [
+            self.origin[0] + p[0] as f64,
+            self.origin[1] + p[1] as f64,
+            self.origin[2] + p[2] as f64,
+        ]
+    }
+}
+
+/// Collects a mesh in f64 as a parser reads it, then recentres and converts.
+#[derive(Clone, Debug, Default)]
+pub struct MeshBuilder {
+    pub positions: Vec<[f64; 3]>,
+    pub normals: Vec<[f32; 3]>,
+    pub vertex_colors: Vec<[f32; 3]>,
+    pub indices: Vec<[u32; 3]>,
+    pub face_colors: Vec<[f32; 3]>,
+    pub face_groups: Vec<u16>,
+    pub group_names: Vec<String>,
+    pub face_materials: Vec<u16>,
+    pub material_names: Vec<String>,
+    pub skipped_nonfinite: usize,
+}
+
+impl MeshBuilder {
+    /// Recentre on the bounding-box centre of the finite positions (in f64),
+    /// drop faces that touch a non-finite vertex, and convert to f32.
+    ///
+    /// Attribute vectors that are empty, or whose length does not match the
+    /// vertex or face count, become `None`.
+    pub fn finish(self) -> Mesh {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let finite: Vec<bool> = self
+            .positions
+            .iter()
+            .map(|p| p.iter().all(|c| c.is_finite()))
+            .collect();
+        for (p, _) in self.positions.iter().zip(&finite).filter(|(_, f)| **f) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let origin = if lo[0] <= hi[0] {
+            [
+                0.5 * (lo[0] + hi[0]),
+                0.5 * (lo[1] + hi[1]),
+                0.5 * (lo[2] + hi[2]),
+            ]
+        } else {
+            [0.0; 3]
+        };
+        let nv = self.positions.len();
+        let positions = self
+            .positions
+            .iter()
+            .zip(&finite)
+            .map(|(p, &f)| {
+                if f {
+                    [
+                        (p[0] - origin[0]) as f32,
+                        (p[1] - origin[1]) as f32,
+                        (p[2] - origin[2]) as f32,
+                    ]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        let nonfinite_vertices = finite.iter().filter(|f| !**f).count();
+
+        // Keep faces whose three vertices exist and are finite.
+        let nf = self.indices.len();
+        let keep: Vec<bool> = self
+            .indices
+            .iter()
+            .map(|t| t.iter().all(|&i| (i as usize) < nv && finite[i as usize]))
+            .collect();
+        let dropped_faces = keep.iter().filter(|k| !**k).count();
+        fn filter<T: Copy>(v: Vec<T>, keep: &[bool], n: usize) -> Option<Vec<T>> {
+            if v.len() != n || n == 0 {
+                return None;
+            }
+            Some(v.into_iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| x).collect())
+        }
+        let by_vertex = |v: Vec<[f32; 3]>| if v.len() == nv && nv > 0 { Some(v) } else { None };
+        let indices = filter(self.indices, &keep, nf).unwrap_or_default();
+        Mesh {
+            positions,
+            origin,
+            normals: by_vertex(self.normals),
+            vertex_colors: by_vertex(self.vertex_colors),
+            face_colors: filter(self.face_colors, &keep, nf),
+            face_groups: filter(self.face_groups, &keep, nf),
+            group_names: self.group_names,
+            face_materials: filter(self.face_materials, &keep, nf),
+            material_names: self.material_names,
+            indices,
+            skipped_nonfinite: self.skipped_nonfinite + nonfinite_vertices.max(dropped_faces),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recentres_far_coordinates_in_f64() {
+        let mut b = MeshBuilder::default();
+        let far = 1.0e7;
+        b.positions = vec![[far, far, far], [far + 1.0, far, far], [far, far + 0.001, far]];
+        b.indices = vec![[0, 1, 2]];
+        let m = b.finish();
+        assert_eq!(m.origin, [far + 0.5, far + 0.0005, far]);
+        // 1 mm of detail survives: without recentring f32 spacing at 1e7 is 1.0.
+        assert!((m.positions[2][1] - m.positions[0][1] - 0.001).abs() < 1e-7);
+    }
+
+    #[test]
+    fn drops_faces_touching_non_finite_vertices() {
+        let mut b = MeshBuilder::default();
+        b.positions = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [f64::NAN, 0.0, 0.0]];
+        b.indices = vec![[0, 1, 2], [0, 1, 3]];
+        b.face_colors = vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let m = b.finish();
+        assert_eq!(m.indices, vec![[0, 1, 2]]);
+        assert_eq!(m.face_colors, Some(vec![[1.0, 0.0, 0.0]]));
+        assert_eq!(m.skipped_nonfinite, 1);
+    }
+}

@@ -1,0 +1,7 @@
+//! Geometry: the mesh and the operations from mesh to mesh or to attributes.
+
+pub mod measure;
+pub mod mesh;
+pub mod normals;
+
+pub use mesh::{Mesh, MeshBuilder};

@@ -1,0 +1,1 @@
+//! Vertex normals: angle-weighted, split at a crease angle.

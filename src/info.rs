@@ -1,0 +1,1 @@
+//! The `get-*-info` dictionary: model metadata, measurements and the resolved camera.

@@ -1,0 +1,8 @@
+//! OBJ parsing.
+use crate::geometry::Mesh;
+use crate::Result;
+
+pub fn parse(bytes: &[u8]) -> Result<Mesh> {
+    let _ = bytes;
+    crate::bail!("OBJ: not implemented yet")
+}

@@ -1,0 +1,1 @@
+//! The Typst plugin entry points (wasm-minimal-protocol).
