@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Builds Maquette: the Typst plugin (typst/maquette.wasm), the CLI, and examples/quickstart.pdf.
+#
+#   bash scripts/build.sh         everything
+#   bash scripts/build.sh wasm    only the plugin, copied to typst/maquette.wasm
+#
+# Installs what is missing: the wasm32-unknown-unknown target (rustup) and the
+# PyPI `typst` package (pip) that renders the example. wasm-opt shrinks the
+# plugin when it is on PATH; it is not required.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+what=${1:-all}
+case "$what" in all|wasm) ;; *) echo "usage: $0 [all|wasm]" >&2; exit 2 ;; esac
+
+target_dir=$(cargo metadata --format-version 1 --no-deps |
+  python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  echo "== installing the wasm32-unknown-unknown target"
+  rustup target add wasm32-unknown-unknown
+fi
+
+echo "== building the Typst plugin"
+cargo build --release --target wasm32-unknown-unknown --no-default-features --features typst-plugin
+wasm="$target_dir/wasm32-unknown-unknown/release/maquette.wasm"
+if command -v wasm-opt >/dev/null 2>&1; then
+  # The features Rust enables by default for wasm32, all supported by wasmi.
+  wasm-opt -O3 --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
+    --enable-nontrapping-float-to-int --enable-multivalue --enable-reference-types \
+    "$wasm" -o typst/maquette.wasm
+else
+  cp "$wasm" typst/maquette.wasm
+fi
+echo "typst/maquette.wasm: $(wc -c < typst/maquette.wasm) bytes"
+
+[ "$what" = wasm ] && exit 0
+
+echo "== building the CLI"
+cargo build --release --bin maquette
+echo "CLI: $target_dir/release/maquette"
+
+echo "== rendering examples/quickstart.typ"
+python3 -c 'import typst' 2>/dev/null || python3 -m pip install --quiet 'typst>=0.14.2'
+python3 scripts/typst_compile.py examples/quickstart.typ -o examples/quickstart.pdf
+echo "examples/quickstart.pdf written"
