@@ -1,7 +1,8 @@
 //! "Did you mean" suggestions for misspelt option keys and keywords, by edit distance.
 
 /// The candidate closest to `word`, if it is close enough to be a likely
-/// misspelling: at most one edit per three characters (at least one), counting
+/// misspelling: at most one edit per three characters (at least one, and fewer
+/// than the word's length), counting
 /// a swap of two neighbours as one edit and ignoring case; failing that, the
 /// only candidate that `word` (3+ characters) is a prefix of (`gamma` →
 /// `gamma_correction`). Ties go to the earlier candidate.
@@ -14,7 +15,8 @@ pub fn did_you_mean<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
             continue;
         }
         let d = edit_distance(&word_lower, &candidate.to_lowercase());
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        // d < length: replacing every character ("w" → "x") is no misspelling.
+        if d <= limit && d < word_lower.chars().count() && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, candidate));
         }
     }
@@ -81,5 +83,6 @@ mod tests {
         assert_eq!(did_you_mean("fo", &keys), Some("fov"));
         assert_eq!(did_you_mean("point", &keys), None, "ambiguous prefix");
         assert_eq!(did_you_mean("banana", &keys), None);
+        assert_eq!(did_you_mean("w", &["x", "y", "z"]), None);
     }
 }

@@ -297,11 +297,11 @@ mod tests {
         assert_eq!(number("k", &json!(3), Num::Any), Ok(3.0));
         assert_eq!(number("k", &json!(0.5), Num::Closed(0.0, 1.0)), Ok(0.5));
         assert_eq!(
-            number("k", &json!(1.5), Num::Closed(0.0, 1.0)).unwrap_err().0,
+            number("k", &json!(1.5), Num::Closed(0.0, 1.0)).expect_err("must fail").0,
             "k: expected a number from 0 to 1, got 1.5"
         );
         assert_eq!(
-            number("k", &json!("3"), Num::Positive).unwrap_err().0,
+            number("k", &json!("3"), Num::Positive).expect_err("must fail").0,
             "k: expected a number greater than 0, got \"3\""
         );
         assert!(number32("k", &json!(1e300), Num::Any).is_err(), "overflows f32");
@@ -311,8 +311,8 @@ mod tests {
     fn integers() {
         assert_eq!(integer("k", &json!(4), 0, 4), Ok(4));
         assert_eq!(integer("k", &json!(4.0), 0, 4), Ok(4));
-        assert_eq!(integer("k", &json!(2.5), 0, 4).unwrap_err().0, "k: expected an integer from 0 to 4, got 2.5");
-        assert_eq!(integer("k", &json!(-3), 1, u32::MAX).unwrap_err().0, "k: expected a positive integer, got -3");
+        assert_eq!(integer("k", &json!(2.5), 0, 4).expect_err("must fail").0, "k: expected an integer from 0 to 4, got 2.5");
+        assert_eq!(integer("k", &json!(-3), 1, u32::MAX).expect_err("must fail").0, "k: expected a positive integer, got -3");
         assert!(integer("k", &json!(u64::MAX), 0, u32::MAX).is_err());
     }
 
@@ -322,7 +322,7 @@ mod tests {
         assert_eq!(color_or_none("k", &json!("none")), Ok(None));
         assert_eq!(color_or_none("k", &json!("")), Ok(None));
         assert_eq!(
-            color("k", &json!("#12345")).unwrap_err().0,
+            color("k", &json!("#12345")).expect_err("must fail").0,
             "k: expected a hex colour like \"#f0f0f0\", got \"#12345\""
         );
     }
@@ -339,7 +339,7 @@ mod tests {
         let table = [("lines", 1), ("cross", 2)];
         assert_eq!(choice("k", &json!("cross"), &table), Ok(2));
         assert_eq!(
-            choice("k", &json!("line"), &table).unwrap_err().0,
+            choice("k", &json!("line"), &table).expect_err("must fail").0,
             "k: expected one of \"lines\", \"cross\", got \"line\"; did you mean \"lines\"?"
         );
     }
