@@ -61,13 +61,25 @@ const REFERENCE_DEFAULTS: &str = r##"{
 fn the_reference_block_is_the_default() {
     assert_eq!(Config::from_json(REFERENCE_DEFAULTS), Ok(Config::default()));
     let block: Value = serde_json::from_str(REFERENCE_DEFAULTS).expect("valid JSON");
-    let keys: Vec<&str> = block.as_object().expect("object").keys().map(String::as_str).collect();
+    let keys: Vec<&str> = block
+        .as_object()
+        .expect("object")
+        .keys()
+        .map(String::as_str)
+        .collect();
     // The block leaves out `format` (documented under Quickstart); KEYS has it.
     let documented: Vec<&str> = KEYS.iter().copied().filter(|k| *k != "format").collect();
     for key in &documented {
-        assert!(keys.contains(key), "KEYS has `{key}`, the reference block does not");
+        assert!(
+            keys.contains(key),
+            "KEYS has `{key}`, the reference block does not"
+        );
     }
-    assert_eq!(keys.len(), documented.len(), "one KEYS entry per option of the reference");
+    assert_eq!(
+        keys.len(),
+        documented.len(),
+        "one KEYS entry per option of the reference"
+    );
 }
 
 #[test]
@@ -81,22 +93,73 @@ fn default_values() {
     let c = Config::default();
     assert_eq!(c.camera, [3.0, 3.0, 3.0]);
     assert_eq!((c.azimuth, c.elevation, c.distance), (None, None, None));
-    assert_eq!((c.up, c.fov, c.projection), ([0.0, 0.0, 1.0], 45.0, Projection::Perspective));
-    assert_eq!((c.width, c.height, c.zoom, c.pan), (500, 500, 1.0, [0.0, 0.0]));
+    assert_eq!(
+        (c.up, c.fov, c.projection),
+        ([0.0, 0.0, 1.0], 45.0, Projection::Perspective)
+    );
+    assert_eq!(
+        (c.width, c.height, c.zoom, c.pan),
+        (500, 500, 1.0, [0.0, 0.0])
+    );
     assert_eq!(c.background, Some(hex("#f0f0f0")));
     assert_eq!(c.color, hex("#4488cc"));
-    assert_eq!(c.stroke, StrokeParams { color: None, width: 0.0 });
-    assert_eq!(c.ambient, Ambient { intensity: 0.15, hemisphere: None });
-    assert_eq!(c.wireframe, WireframeParams { color: None, width: 1.0 });
-    assert_eq!((c.specular, c.shininess, c.opacity, c.xray_opacity), (0.2, 32.0, 1.0, 0.1));
-    assert_eq!(c.fresnel, FresnelParams { intensity: 0.3, power: 5.0 });
-    assert_eq!(c.tone_mapping, ToneMappingParams { method: ToneMethod::None, exposure: 1.0 });
+    assert_eq!(
+        c.stroke,
+        StrokeParams {
+            color: None,
+            width: 0.0
+        }
+    );
+    assert_eq!(
+        c.ambient,
+        Ambient {
+            intensity: 0.15,
+            hemisphere: None
+        }
+    );
+    assert_eq!(
+        c.wireframe,
+        WireframeParams {
+            color: None,
+            width: 1.0
+        }
+    );
+    assert_eq!(
+        (c.specular, c.shininess, c.opacity, c.xray_opacity),
+        (0.2, 32.0, 1.0, 0.1)
+    );
+    assert_eq!(
+        c.fresnel,
+        FresnelParams {
+            intensity: 0.3,
+            power: 5.0
+        }
+    );
+    assert_eq!(
+        c.tone_mapping,
+        ToneMappingParams {
+            method: ToneMethod::None,
+            exposure: 1.0
+        }
+    );
     assert_eq!((c.shading, c.cel_bands), (Shading::BlinnPhong, 4));
-    assert_eq!((c.gooch_warm, c.gooch_cool), (hex("#ffcc44"), hex("#4466cc")));
+    assert_eq!(
+        (c.gooch_warm, c.gooch_cool),
+        (hex("#ffcc44"), hex("#4466cc"))
+    );
     assert_eq!((c.vertex_smoothing, c.overhang_angle), (4, 45.0));
-    assert_eq!((c.point_size, c.point_neighbors, c.point_boundary), (0.0, 12, 60.0));
+    assert_eq!(
+        (c.point_size, c.point_neighbors, c.point_boundary),
+        (0.0, 12, 60.0)
+    );
     assert_eq!(c.antialias, Antialias::Fxaa);
-    assert_eq!(c.turntable, TurntableParams { iterations: 0, elevation: 40.0 });
+    assert_eq!(
+        c.turntable,
+        TurntableParams {
+            iterations: 0,
+            elevation: 40.0
+        }
+    );
     assert!(c.grid_labels && !c.debug);
     assert_eq!(c.debug_color, hex("#cc2222"));
 }
@@ -109,14 +172,34 @@ fn every_key_set_to_null_is_its_default() {
     }
     let c = parse(Value::Object(all));
     // background: none means transparent, every other key its default.
-    assert_eq!(c, Config { background: None, ..Config::default() });
+    assert_eq!(
+        c,
+        Config {
+            background: None,
+            ..Config::default()
+        }
+    );
 }
 
 #[test]
 fn null_inside_a_dictionary_is_the_default() {
-    let c = parse(json!({"ssao": {"samples": null, "radius": 0.7}, "stroke": {"color": "#111", "width": null}}));
-    assert_eq!(c.ssao, Some(SsaoParams { radius: 0.7, ..SsaoParams::default() }));
-    assert_eq!(c.stroke, StrokeParams { color: Some(hex("#111111")), width: 1.0 });
+    let c = parse(
+        json!({"ssao": {"samples": null, "radius": 0.7}, "stroke": {"color": "#111", "width": null}}),
+    );
+    assert_eq!(
+        c.ssao,
+        Some(SsaoParams {
+            radius: 0.7,
+            ..SsaoParams::default()
+        })
+    );
+    assert_eq!(
+        c.stroke,
+        StrokeParams {
+            color: Some(hex("#111111")),
+            width: 1.0
+        }
+    );
 }
 
 // — Camera & viewport —
@@ -132,7 +215,10 @@ fn camera_options() {
     assert_eq!(c.camera, [0.0, 0.0, 10.0]);
     assert_eq!(c.up, [0.0, 1.0, 0.0]);
     assert_eq!(c.center, [0.5, 0.5, 0.5]);
-    assert_eq!((c.fov, c.azimuth, c.elevation, c.distance), (20.0, Some(30.0), Some(-10.5), Some(10.0)));
+    assert_eq!(
+        (c.fov, c.azimuth, c.elevation, c.distance),
+        (20.0, Some(30.0), Some(-10.5), Some(10.0))
+    );
     assert!(!c.auto_center && !c.auto_fit);
     assert_eq!((c.zoom, c.pan), (1.45, [-0.12, 0.0]));
     assert_eq!((c.width, c.height), (800, 600));
@@ -144,8 +230,14 @@ fn camera_options() {
 
 #[test]
 fn background_forms() {
-    assert_eq!(parse(json!({"background": "#1a1a2e"})).background, Some(hex("#1a1a2e")));
-    assert_eq!(parse(json!({"background": "#fff"})).background, Some(Rgb::WHITE));
+    assert_eq!(
+        parse(json!({"background": "#1a1a2e"})).background,
+        Some(hex("#1a1a2e"))
+    );
+    assert_eq!(
+        parse(json!({"background": "#fff"})).background,
+        Some(Rgb::WHITE)
+    );
     for transparent in [json!(null), json!("none"), json!("")] {
         assert_eq!(parse(json!({ "background": transparent })).background, None);
     }
@@ -156,32 +248,83 @@ fn background_forms() {
 #[test]
 fn stroke_forms() {
     let c = parse(json!({"stroke": "#111111"}));
-    assert_eq!(c.stroke, StrokeParams { color: Some(hex("#111111")), width: 1.0 });
+    assert_eq!(
+        c.stroke,
+        StrokeParams {
+            color: Some(hex("#111111")),
+            width: 1.0
+        }
+    );
     let c = parse(json!({"stroke": {"color": "#111111", "width": 2.5}}));
-    assert_eq!(c.stroke, StrokeParams { color: Some(hex("#111111")), width: 2.5 });
+    assert_eq!(
+        c.stroke,
+        StrokeParams {
+            color: Some(hex("#111111")),
+            width: 2.5
+        }
+    );
     let c = parse(json!({"stroke": {"color": "none", "width": 0}}));
     assert_eq!(c.stroke, StrokeParams::default());
-    assert_eq!(parse(json!({"stroke": "none"})).stroke, StrokeParams::default());
+    assert_eq!(
+        parse(json!({"stroke": "none"})).stroke,
+        StrokeParams::default()
+    );
 }
 
 #[test]
 fn wireframe_forms() {
     let c = parse(json!({"wireframe": "#cc3333"}));
-    assert_eq!(c.wireframe, WireframeParams { color: Some(hex("#cc3333")), width: 1.0 });
+    assert_eq!(
+        c.wireframe,
+        WireframeParams {
+            color: Some(hex("#cc3333")),
+            width: 1.0
+        }
+    );
     let c = parse(json!({"wireframe": {"color": "#cc3333", "width": 0.1}}));
-    assert_eq!(c.wireframe, WireframeParams { color: Some(hex("#cc3333")), width: 0.1 });
+    assert_eq!(
+        c.wireframe,
+        WireframeParams {
+            color: Some(hex("#cc3333")),
+            width: 0.1
+        }
+    );
     let c = parse(json!({"wireframe": {"width": 0.3}}));
-    assert_eq!(c.wireframe, WireframeParams { color: None, width: 0.3 });
+    assert_eq!(
+        c.wireframe,
+        WireframeParams {
+            color: None,
+            width: 0.3
+        }
+    );
 }
 
 #[test]
 fn ambient_forms() {
-    assert_eq!(parse(json!({"ambient": 0.3})).ambient, Ambient { intensity: 0.3, hemisphere: None });
+    assert_eq!(
+        parse(json!({"ambient": 0.3})).ambient,
+        Ambient {
+            intensity: 0.3,
+            hemisphere: None
+        }
+    );
     let c = parse(json!({"ambient": {"intensity": 0.4, "sky": "#8899cc", "ground": "#443322"}}));
-    assert_eq!(c.ambient, Ambient { intensity: 0.4, hemisphere: Some((hex("#8899cc"), hex("#443322"))) });
+    assert_eq!(
+        c.ambient,
+        Ambient {
+            intensity: 0.4,
+            hemisphere: Some((hex("#8899cc"), hex("#443322")))
+        }
+    );
     // The dict form's defaults: intensity 0.15, sky #ccd4e0, ground #d4ccc4.
     let c = parse(json!({"ambient": {}}));
-    assert_eq!(c.ambient, Ambient { intensity: 0.15, hemisphere: Some((hex("#ccd4e0"), hex("#d4ccc4"))) });
+    assert_eq!(
+        c.ambient,
+        Ambient {
+            intensity: 0.15,
+            hemisphere: Some((hex("#ccd4e0"), hex("#d4ccc4")))
+        }
+    );
 }
 
 #[test]
@@ -192,23 +335,43 @@ fn mode_and_shading_keywords() {
     for (name, shading) in Shading::ALL {
         assert_eq!(parse(json!({ "shading": name })).shading, shading);
     }
-    let c = parse(json!({"shading": "cel", "cel_bands": 3, "gooch_warm": "#ff0000", "gooch_cool": "#0000ff"}));
-    assert_eq!((c.cel_bands, c.gooch_warm, c.gooch_cool), (3, hex("#ff0000"), hex("#0000ff")));
+    let c = parse(
+        json!({"shading": "cel", "cel_bands": 3, "gooch_warm": "#ff0000", "gooch_cool": "#0000ff"}),
+    );
+    assert_eq!(
+        (c.cel_bands, c.gooch_warm, c.gooch_cool),
+        (3, hex("#ff0000"), hex("#0000ff"))
+    );
 }
 
 #[test]
 fn flat_shading_turns_smooth_off_unless_smooth_is_given() {
     assert!(!parse(json!({"shading": "flat"})).smooth);
     assert!(parse(json!({"shading": "flat", "smooth": true})).smooth);
-    assert!(!parse(json!({"shading": "flat", "smooth": null})).smooth, "null is not given");
+    assert!(
+        !parse(json!({"shading": "flat", "smooth": null})).smooth,
+        "null is not given"
+    );
     assert!(parse(json!({"shading": "gooch"})).smooth);
 }
 
 #[test]
 fn fresnel_forms() {
-    assert_eq!(parse(json!({"fresnel": 0.6})).fresnel, FresnelParams { intensity: 0.6, power: 5.0 });
+    assert_eq!(
+        parse(json!({"fresnel": 0.6})).fresnel,
+        FresnelParams {
+            intensity: 0.6,
+            power: 5.0
+        }
+    );
     let c = parse(json!({"fresnel": {"intensity": 0.5, "power": 2}}));
-    assert_eq!(c.fresnel, FresnelParams { intensity: 0.5, power: 2.0 });
+    assert_eq!(
+        c.fresnel,
+        FresnelParams {
+            intensity: 0.5,
+            power: 2.0
+        }
+    );
     assert_eq!(parse(json!({"fresnel": 0})).fresnel.intensity, 0.0);
 }
 
@@ -217,18 +380,34 @@ fn sss_forms() {
     assert_eq!(parse(json!({"sss": false})).sss, None);
     assert_eq!(parse(json!({"sss": true})).sss, Some(SssParams::default()));
     let c = parse(json!({"sss": {"intensity": 4, "power": 3.5, "distortion": 0.2}}));
-    assert_eq!(c.sss, Some(SssParams { intensity: 4.0, power: 3.5, distortion: 0.2 }));
+    assert_eq!(
+        c.sss,
+        Some(SssParams {
+            intensity: 4.0,
+            power: 3.5,
+            distortion: 0.2
+        })
+    );
 }
 
 #[test]
 fn tone_mapping_forms() {
     let t = |v: Value| parse(json!({ "tone_mapping": v })).tone_mapping;
-    assert_eq!(t(json!("aces")), ToneMappingParams { method: ToneMethod::Aces, exposure: 1.0 });
+    assert_eq!(
+        t(json!("aces")),
+        ToneMappingParams {
+            method: ToneMethod::Aces,
+            exposure: 1.0
+        }
+    );
     assert_eq!(t(json!("reinhard")).method, ToneMethod::Reinhard);
     assert_eq!(t(json!("")), ToneMappingParams::default());
     assert_eq!(
         t(json!({"method": "aces", "exposure": 1.5})),
-        ToneMappingParams { method: ToneMethod::Aces, exposure: 1.5 }
+        ToneMappingParams {
+            method: ToneMethod::Aces,
+            exposure: 1.5
+        }
     );
 }
 
@@ -242,9 +421,30 @@ fn lights_schema() {
     assert_eq!(
         c.lights,
         vec![
-            Light { kind: LightKind::Positional, vector: [3.0, 3.0, 0.0], color: hex("#ff4444"), intensity: 1.2, size: 0.0, cast_shadow: true },
-            Light { kind: LightKind::Area, vector: [4.0, 7.0, 5.0], color: Rgb::WHITE, intensity: 2.4, size: 1.5, cast_shadow: false },
-            Light { kind: LightKind::Directional, vector: [0.0, 1.0, 0.0], color: Rgb::WHITE, intensity: 1.0, size: 0.0, cast_shadow: true },
+            Light {
+                kind: LightKind::Positional,
+                vector: [3.0, 3.0, 0.0],
+                color: hex("#ff4444"),
+                intensity: 1.2,
+                size: 0.0,
+                cast_shadow: true
+            },
+            Light {
+                kind: LightKind::Area,
+                vector: [4.0, 7.0, 5.0],
+                color: Rgb::WHITE,
+                intensity: 2.4,
+                size: 1.5,
+                cast_shadow: false
+            },
+            Light {
+                kind: LightKind::Directional,
+                vector: [0.0, 1.0, 0.0],
+                color: Rgb::WHITE,
+                intensity: 1.0,
+                size: 0.0,
+                cast_shadow: true
+            },
         ]
     );
     // A single light dictionary (Typst `lights: ((…))` without the trailing comma).
@@ -254,7 +454,8 @@ fn lights_schema() {
 
 #[test]
 fn materials_and_highlight_are_sorted_pairs() {
-    let c = parse(json!({"materials": {"face6": "#ff2222", "face4": "#2ecc71", "face5": "#222222"}}));
+    let c =
+        parse(json!({"materials": {"face6": "#ff2222", "face4": "#2ecc71", "face5": "#222222"}}));
     let names: Vec<&str> = c.materials.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["face4", "face5", "face6"]);
     assert_eq!(c.materials[0].1, hex("#2ecc71"));
@@ -267,7 +468,15 @@ fn materials_and_highlight_are_sorted_pairs() {
                  "stroke": "#000000", "stroke_width": 1.0, "opacity": 0.5}
     }}));
     let names: Vec<&str> = c.highlight.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["Full", "Model__Camshaft", "Model__Crankshaft", "Model__Piston_A"]);
+    assert_eq!(
+        names,
+        [
+            "Full",
+            "Model__Camshaft",
+            "Model__Crankshaft",
+            "Model__Piston_A"
+        ]
+    );
     assert_eq!(
         c.highlight[0].1,
         GroupStyle {
@@ -280,15 +489,26 @@ fn materials_and_highlight_are_sorted_pairs() {
             opacity: Some(0.5),
         }
     );
-    assert_eq!(c.highlight[1].1, GroupStyle { color: Some(hex("#ff0000")), ..GroupStyle::default() });
+    assert_eq!(
+        c.highlight[1].1,
+        GroupStyle {
+            color: Some(hex("#ff0000")),
+            ..GroupStyle::default()
+        }
+    );
     assert_eq!(c.highlight[3].1.opacity, Some(0.3));
     assert_eq!(c.highlight[3].1.specular, None);
 }
 
 #[test]
 fn annotations_forms() {
-    assert_eq!(parse(json!({"annotations": true})).annotations, Some(AnnotationParams::default()));
-    let c = parse(json!({"annotations": {"groups": ["Model__Piston_A", "Model__Piston_B"], "color": "#ffffff", "font_size": 12, "offset": 45}}));
+    assert_eq!(
+        parse(json!({"annotations": true})).annotations,
+        Some(AnnotationParams::default())
+    );
+    let c = parse(
+        json!({"annotations": {"groups": ["Model__Piston_A", "Model__Piston_B"], "color": "#ffffff", "font_size": 12, "offset": 45}}),
+    );
     assert_eq!(
         c.annotations,
         Some(AnnotationParams {
@@ -299,20 +519,28 @@ fn annotations_forms() {
         })
     );
     let one = parse(json!({"annotations": {"groups": "Model__Head"}}));
-    assert_eq!(one.annotations.map(|a| a.groups), Some(vec!["Model__Head".to_string()]));
+    assert_eq!(
+        one.annotations.map(|a| a.groups),
+        Some(vec!["Model__Head".to_string()])
+    );
 }
 
 #[test]
 fn color_mapping() {
-    let c = parse(json!({"color_map": "scalar", "scalar_function": "smoothstep(-0.1, 0.1, x)",
+    let c = parse(
+        json!({"color_map": "scalar", "scalar_function": "smoothstep(-0.1, 0.1, x)",
                          "color_map_palette": ["#1a0533", "#6b2fa0", "#e85d75", "#ffcc33"],
-                         "vertex_smoothing": 0, "overhang_angle": 30}));
+                         "vertex_smoothing": 0, "overhang_angle": 30}),
+    );
     assert_eq!(c.color_map, ColorMap::Scalar);
     assert_eq!(c.scalar_function, "smoothstep(-0.1, 0.1, x)");
     assert_eq!(c.color_map_palette.len(), 4);
     assert_eq!(c.color_map_palette[3], hex("#ffcc33"));
     assert_eq!((c.vertex_smoothing, c.overhang_angle), (0, 30.0));
-    for (name, map) in ColorMap::ALL.into_iter().filter(|(_, m)| *m != ColorMap::Scalar) {
+    for (name, map) in ColorMap::ALL
+        .into_iter()
+        .filter(|(_, m)| *m != ColorMap::Scalar)
+    {
         assert_eq!(parse(json!({ "color_map": name })).color_map, map);
     }
 }
@@ -321,17 +549,55 @@ fn color_mapping() {
 
 #[test]
 fn toggle_effects() {
-    let c = parse(json!({"outline": true, "ground_shadow": true, "shadows": true, "ssao": true,
-                         "bloom": true, "glow": true, "sharpen": true}));
-    assert_eq!(c.outline, Some(OutlineParams { color: Rgb::BLACK, width: 2.0 }));
-    assert_eq!(c.ground_shadow, Some(GroundShadowParams { opacity: 0.3, color: Rgb::BLACK }));
+    let c = parse(
+        json!({"outline": true, "ground_shadow": true, "shadows": true, "ssao": true,
+                         "bloom": true, "glow": true, "sharpen": true}),
+    );
+    assert_eq!(
+        c.outline,
+        Some(OutlineParams {
+            color: Rgb::BLACK,
+            width: 2.0
+        })
+    );
+    assert_eq!(
+        c.ground_shadow,
+        Some(GroundShadowParams {
+            opacity: 0.3,
+            color: Rgb::BLACK
+        })
+    );
     assert_eq!(c.shadows, Some(ShadowParams::default()));
-    assert_eq!(c.ssao, Some(SsaoParams { samples: 16, radius: 0.5, bias: 0.025, strength: 1.0 }));
-    assert_eq!(c.bloom, Some(BloomParams { threshold: 0.8, intensity: 0.3, radius: 10.0 }));
-    assert_eq!(c.glow, Some(GlowParams { color: Rgb::WHITE, intensity: 0.5, radius: 15.0 }));
+    assert_eq!(
+        c.ssao,
+        Some(SsaoParams {
+            samples: 16,
+            radius: 0.5,
+            bias: 0.025,
+            strength: 1.0
+        })
+    );
+    assert_eq!(
+        c.bloom,
+        Some(BloomParams {
+            threshold: 0.8,
+            intensity: 0.3,
+            radius: 10.0
+        })
+    );
+    assert_eq!(
+        c.glow,
+        Some(GlowParams {
+            color: Rgb::WHITE,
+            intensity: 0.5,
+            radius: 15.0
+        })
+    );
     assert_eq!(c.sharpen, Some(SharpenParams { strength: 0.5 }));
-    let off = parse(json!({"outline": false, "ground_shadow": false, "shadows": false, "ssao": false,
-                           "bloom": false, "glow": false, "sharpen": false}));
+    let off = parse(
+        json!({"outline": false, "ground_shadow": false, "shadows": false, "ssao": false,
+                           "bloom": false, "glow": false, "sharpen": false}),
+    );
     assert_eq!(off, Config::default());
 }
 
@@ -345,26 +611,71 @@ fn effect_dictionaries() {
         "glow": {"color": "#ff0000", "intensity": 0.2, "radius": 7.5},
         "sharpen": {"strength": 2}
     }));
-    assert_eq!(c.outline, Some(OutlineParams { color: Rgb::BLACK, width: 5.0 }));
-    assert_eq!(c.ground_shadow, Some(GroundShadowParams { opacity: 0.35, color: hex("#2244aa") }));
-    assert_eq!(c.ssao, Some(SsaoParams { samples: 8, radius: 0.25, bias: 0.01, strength: 2.0 }));
-    assert_eq!(c.bloom, Some(BloomParams { threshold: 0.5, intensity: 1.0, radius: 4.0 }));
-    assert_eq!(c.glow, Some(GlowParams { color: hex("#ff0000"), intensity: 0.2, radius: 7.5 }));
+    assert_eq!(
+        c.outline,
+        Some(OutlineParams {
+            color: Rgb::BLACK,
+            width: 5.0
+        })
+    );
+    assert_eq!(
+        c.ground_shadow,
+        Some(GroundShadowParams {
+            opacity: 0.35,
+            color: hex("#2244aa")
+        })
+    );
+    assert_eq!(
+        c.ssao,
+        Some(SsaoParams {
+            samples: 8,
+            radius: 0.25,
+            bias: 0.01,
+            strength: 2.0
+        })
+    );
+    assert_eq!(
+        c.bloom,
+        Some(BloomParams {
+            threshold: 0.5,
+            intensity: 1.0,
+            radius: 4.0
+        })
+    );
+    assert_eq!(
+        c.glow,
+        Some(GlowParams {
+            color: hex("#ff0000"),
+            intensity: 0.2,
+            radius: 7.5
+        })
+    );
     assert_eq!(c.sharpen, Some(SharpenParams { strength: 2.0 }));
     // A partial dictionary keeps the other defaults.
     let partial = parse(json!({"bloom": {"radius": 3}}));
-    assert_eq!(partial.bloom, Some(BloomParams { radius: 3.0, ..BloomParams::default() }));
+    assert_eq!(
+        partial.bloom,
+        Some(BloomParams {
+            radius: 3.0,
+            ..BloomParams::default()
+        })
+    );
 }
 
 #[test]
 fn shadows_table() {
     let d = ShadowParams::default();
-    assert_eq!((d.per_pixel, d.light_size, d.color, d.strength), (false, 0.0, None, 1.0));
+    assert_eq!(
+        (d.per_pixel, d.light_size, d.color, d.strength),
+        (false, 0.0, None, 1.0)
+    );
     assert_eq!((d.softness, d.resolution, d.omni), (1, 512, false));
     assert_eq!((d.bias, d.normal_bias, d.slope_bias), (0.0008, 2.0, 1.0));
-    let c = parse(json!({"shadows": {"per_pixel": true, "light_size": 8, "color": "#223366",
+    let c = parse(
+        json!({"shadows": {"per_pixel": true, "light_size": 8, "color": "#223366",
         "strength": 0.7, "softness": 2, "resolution": 1024, "omni": true, "bias": 0.001,
-        "normal_bias": 1.5, "slope_bias": 0.5}}));
+        "normal_bias": 1.5, "slope_bias": 0.5}}),
+    );
     assert_eq!(
         c.shadows,
         Some(ShadowParams {
@@ -380,43 +691,90 @@ fn shadows_table() {
             slope_bias: 0.5,
         })
     );
-    assert_eq!(parse(json!({"shadows": {"per_pixel": true}})).shadows.map(|s| s.per_pixel), Some(true));
+    assert_eq!(
+        parse(json!({"shadows": {"per_pixel": true}}))
+            .shadows
+            .map(|s| s.per_pixel),
+        Some(true)
+    );
 }
 
 #[test]
 fn clip_forms() {
     let c = parse(json!({"clip": [2, -1, 0, 1]}));
-    assert_eq!(c.clip, Some(ClipParams { plane: ClipPlane::Equation([2.0, -1.0, 0.0, 1.0]), cap: true, hatch: None }));
+    assert_eq!(
+        c.clip,
+        Some(ClipParams {
+            plane: ClipPlane::Equation([2.0, -1.0, 0.0, 1.0]),
+            cap: true,
+            hatch: None
+        })
+    );
     let c = parse(json!({"clip": {"plane": [2, -1, 0, 1], "cap": false}}));
-    assert_eq!(c.clip, Some(ClipParams { plane: ClipPlane::Equation([2.0, -1.0, 0.0, 1.0]), cap: false, hatch: None }));
+    assert_eq!(
+        c.clip,
+        Some(ClipParams {
+            plane: ClipPlane::Equation([2.0, -1.0, 0.0, 1.0]),
+            cap: false,
+            hatch: None
+        })
+    );
     let placed = |v: Value| parse(json!({ "clip": v })).clip.map(|c| c.plane);
     assert_eq!(
         placed(json!({"from": "camera", "depth": 0.3, "keep": "near"})),
-        Some(ClipPlane::Placed { normal: ClipNormal::Camera, at: ClipAt::Depth(0.3), keep: ClipKeep::Near })
+        Some(ClipPlane::Placed {
+            normal: ClipNormal::Camera,
+            at: ClipAt::Depth(0.3),
+            keep: ClipKeep::Near
+        })
     );
     assert_eq!(
         placed(json!({"axis": "y", "distance": 2.5})),
-        Some(ClipPlane::Placed { normal: ClipNormal::Axis(Axis::Y), at: ClipAt::Distance(2.5), keep: ClipKeep::Far })
+        Some(ClipPlane::Placed {
+            normal: ClipNormal::Axis(Axis::Y),
+            at: ClipAt::Distance(2.5),
+            keep: ClipKeep::Far
+        })
     );
     assert_eq!(
         placed(json!({"normal": [1, 1, 0]})),
-        Some(ClipPlane::Placed { normal: ClipNormal::Vector([1.0, 1.0, 0.0]), at: ClipAt::Depth(0.5), keep: ClipKeep::Far })
+        Some(ClipPlane::Placed {
+            normal: ClipNormal::Vector([1.0, 1.0, 0.0]),
+            at: ClipAt::Depth(0.5),
+            keep: ClipKeep::Far
+        })
     );
     assert_eq!(parse(json!({"clip": {}})).clip, Some(ClipParams::default()));
 }
 
 #[test]
 fn clip_hatch_forms() {
-    let h = |v: Value| parse(json!({"clip": {"axis": "x", "hatch": v}})).clip.and_then(|c| c.hatch);
+    let h = |v: Value| {
+        parse(json!({"clip": {"axis": "x", "hatch": v}}))
+            .clip
+            .and_then(|c| c.hatch)
+    };
     assert_eq!(h(json!(false)), None);
     let d = HatchParams::default();
     assert_eq!(h(json!(true)), Some(d));
-    assert_eq!((d.style, d.angle, d.spacing, d.width, d.color), (HatchStyle::Lines, 45.0, 6.0, 0.6, hex("#333333")));
+    assert_eq!(
+        (d.style, d.angle, d.spacing, d.width, d.color),
+        (HatchStyle::Lines, 45.0, 6.0, 0.6, hex("#333333"))
+    );
     assert_eq!(
         h(json!({"style": "cross", "angle": 30, "spacing": 4, "width": 1, "color": "#000"})),
-        Some(HatchParams { style: HatchStyle::Cross, angle: 30.0, spacing: 4.0, width: 1.0, color: Rgb::BLACK })
+        Some(HatchParams {
+            style: HatchStyle::Cross,
+            angle: 30.0,
+            spacing: 4.0,
+            width: 1.0,
+            color: Rgb::BLACK
+        })
     );
-    assert_eq!(h(json!({"style": "crosses", "angle": 0})).map(|h| h.style), Some(HatchStyle::Crosses));
+    assert_eq!(
+        h(json!({"style": "crosses", "angle": 0})).map(|h| h.style),
+        Some(HatchStyle::Crosses)
+    );
 }
 
 #[test]
@@ -435,19 +793,34 @@ fn antialias_levels() {
     assert_eq!(aa(2), Antialias::Supersample(2));
     assert_eq!(aa(3), Antialias::Supersample(4));
     assert_eq!(aa(4), Antialias::Supersample(4));
-    assert_eq!(parse(json!({"antialias": 2.0})).antialias, Antialias::Supersample(2));
+    assert_eq!(
+        parse(json!({"antialias": 2.0})).antialias,
+        Antialias::Supersample(2)
+    );
 }
 
 #[test]
 fn multi_view() {
     let c = parse(json!({"views": ["front", "right", "top", "isometric"], "grid_labels": false}));
-    assert_eq!(c.views, [View::Front, View::Right, View::Top, View::Isometric]);
+    assert_eq!(
+        c.views,
+        [View::Front, View::Right, View::Top, View::Isometric]
+    );
     assert!(!c.grid_labels);
     assert_eq!(parse(json!({"views": "back"})).views, [View::Back]);
-    assert_eq!(parse(json!({"turntable": 6})).turntable, TurntableParams { iterations: 6, elevation: 40.0 });
+    assert_eq!(
+        parse(json!({"turntable": 6})).turntable,
+        TurntableParams {
+            iterations: 6,
+            elevation: 40.0
+        }
+    );
     assert_eq!(
         parse(json!({"turntable": {"iterations": 8, "elevation": 20}})).turntable,
-        TurntableParams { iterations: 8, elevation: 20.0 }
+        TurntableParams {
+            iterations: 8,
+            elevation: 20.0
+        }
     );
 }
 
@@ -505,7 +878,7 @@ fn type_and_range_errors_name_key_value_and_expectation() {
         (json!({"lights": [{"vector": [1, 1, 1]}, {"type": "area"}]}), "lights[1].vector: missing; every light needs a vector [x, y, z] (a direction, or a position)"),
         (json!({"lights": [{"type": "positional", "vector": [1, 1, 1], "size": 2}]}), "lights[0].size: only area lights have a size; use type: \"area\" for a soft light"),
         (json!({"lights": [{"vector": [0, 0, 0]}]}), "lights[0].vector: expected a non-zero direction [x, y, z], got [0,0,0]"),
-        (json!({"lights": [3]}), "lights[0]: expected a light a dictionary (type, vector, color, intensity, size, cast_shadow), got 3"),
+        (json!({"lights": [3]}), "lights[0]: expected a dictionary (type, vector, color, intensity, size, cast_shadow), got 3"),
         (json!({"materials": ["#fff"]}), "materials: expected a dictionary of material names to hex colours, got [\"#fff\"]"),
         (json!({"materials": {"face1": "green"}}), "materials.face1: expected a hex colour like \"#f0f0f0\", got \"green\""),
         (json!({"highlight": {"Head": {"opacity": 2}}}), "highlight.Head.opacity: expected a number from 0 to 1, got 2"),
@@ -548,28 +921,79 @@ fn non_finite_and_huge_numbers_are_rejected() {
     assert!(Config::from_json("{\"zoom\": 1e400}").is_err());
     assert!(Config::from_json("{\"zoom\": NaN}").is_err());
     // Beyond f32 for a shading parameter.
-    assert_eq!(error(json!({"shininess": 1e300})), "shininess: expected a number greater than 0, got 1e+300");
+    assert_eq!(
+        error(json!({"shininess": 1e300})),
+        "shininess: expected a number greater than 0, got 1e+300"
+    );
 }
 
 #[test]
 fn unknown_keys_suggest_the_nearest_valid_key() {
     let cases = [
-        (json!({"azimut": 30}), "unknown option `azimut`; did you mean `azimuth`?"),
-        (json!({"backgroud": "#fff"}), "unknown option `backgroud`; did you mean `background`?"),
-        (json!({"auto-center": false}), "unknown option `auto-center`; did you mean `auto_center`?"),
-        (json!({"gamma": false}), "unknown option `gamma`; did you mean `gamma_correction`?"),
-        (json!({"banana": 1}), "unknown option `banana` (the Config Reference lists the valid options)"),
-        (json!({"ssao": {"sample": 4}}), "unknown option `ssao.sample`; did you mean `ssao.samples`?"),
-        (json!({"ssao": {"quality": 4}}), "unknown option `ssao.quality`; `ssao` takes samples, radius, bias, strength"),
-        (json!({"stroke": {"colour": "#000"}}), "unknown option `stroke.colour`; did you mean `stroke.color`?"),
-        (json!({"lights": [{"vector": [1, 1, 1], "colour": "#fff"}]}), "unknown option `lights[0].colour`; did you mean `lights[0].color`?"),
-        (json!({"highlight": {"Head": {"opactiy": 0.5}}}), "unknown option `highlight.Head.opactiy`; did you mean `highlight.Head.opacity`?"),
-        (json!({"clip": {"hatch": {"spaceing": 3}}}), "unknown option `clip.hatch.spaceing`; did you mean `clip.hatch.spacing`?"),
-        (json!({"shadows": {"perpixel": true}}), "unknown option `shadows.perpixel`; did you mean `shadows.per_pixel`?"),
-        (json!({"turntable": {"iteration": 3}}), "unknown option `turntable.iteration`; did you mean `turntable.iterations`?"),
-        (json!({"ambient": {"skye": "#fff"}}), "unknown option `ambient.skye`; did you mean `ambient.sky`?"),
-        (json!({"annotations": {"group": ["A"]}}), "unknown option `annotations.group`; did you mean `annotations.groups`?"),
-        (json!({"tone_mapping": {"type": "aces"}}), "unknown option `tone_mapping.type`; `tone_mapping` takes method, exposure"),
+        (
+            json!({"azimut": 30}),
+            "unknown option `azimut`; did you mean `azimuth`?",
+        ),
+        (
+            json!({"backgroud": "#fff"}),
+            "unknown option `backgroud`; did you mean `background`?",
+        ),
+        (
+            json!({"auto-center": false}),
+            "unknown option `auto-center`; did you mean `auto_center`?",
+        ),
+        (
+            json!({"gamma": false}),
+            "unknown option `gamma`; did you mean `gamma_correction`?",
+        ),
+        (
+            json!({"banana": 1}),
+            "unknown option `banana` (the Config Reference lists the valid options)",
+        ),
+        (
+            json!({"ssao": {"sample": 4}}),
+            "unknown option `ssao.sample`; did you mean `ssao.samples`?",
+        ),
+        (
+            json!({"ssao": {"quality": 4}}),
+            "unknown option `ssao.quality`; `ssao` takes samples, radius, bias, strength",
+        ),
+        (
+            json!({"stroke": {"colour": "#000"}}),
+            "unknown option `stroke.colour`; did you mean `stroke.color`?",
+        ),
+        (
+            json!({"lights": [{"vector": [1, 1, 1], "colour": "#fff"}]}),
+            "unknown option `lights[0].colour`; did you mean `lights[0].color`?",
+        ),
+        (
+            json!({"highlight": {"Head": {"opactiy": 0.5}}}),
+            "unknown option `highlight.Head.opactiy`; did you mean `highlight.Head.opacity`?",
+        ),
+        (
+            json!({"clip": {"hatch": {"spaceing": 3}}}),
+            "unknown option `clip.hatch.spaceing`; did you mean `clip.hatch.spacing`?",
+        ),
+        (
+            json!({"shadows": {"perpixel": true}}),
+            "unknown option `shadows.perpixel`; did you mean `shadows.per_pixel`?",
+        ),
+        (
+            json!({"turntable": {"iteration": 3}}),
+            "unknown option `turntable.iteration`; did you mean `turntable.iterations`?",
+        ),
+        (
+            json!({"ambient": {"skye": "#fff"}}),
+            "unknown option `ambient.skye`; did you mean `ambient.sky`?",
+        ),
+        (
+            json!({"annotations": {"group": ["A"]}}),
+            "unknown option `annotations.group`; did you mean `annotations.groups`?",
+        ),
+        (
+            json!({"tone_mapping": {"type": "aces"}}),
+            "unknown option `tone_mapping.type`; `tone_mapping` takes method, exposure",
+        ),
     ];
     for (input, message) in cases {
         assert_eq!(error(input.clone()), message, "for {input}");
@@ -631,7 +1055,8 @@ fn unsupported_options_are_refused_when_set() {
     for (key, value) in set {
         let options = json!({ key: value });
         parse(options.clone()); // it parses …
-        assert_eq!(gate_error(options), format!("`{key}` is not supported yet")); // … and is refused
+        assert_eq!(gate_error(options), format!("`{key}` is not supported yet"));
+        // … and is refused
     }
 }
 
@@ -640,20 +1065,39 @@ fn unsupported_options_at_their_default_are_fine() {
     let options = json!({"ssao": false, "explode": 0, "lights": [], "mode": "solid", "fresnel": 0.3,
                          "shading": "", "views": [], "turntable": 0, "clip": null, "highlight": {},
                          "stroke": {"color": "none", "width": 0}, "tone_mapping": ""});
-    assert_eq!(Config::from_json(&options.to_string()), Ok(Config::default()));
+    assert_eq!(
+        Config::from_json(&options.to_string()),
+        Ok(Config::default())
+    );
 }
 
 #[test]
 fn unsupported_projections_and_formats() {
-    assert_eq!(gate_error(json!({"projection": "fisheye"})), "projection \"fisheye\" is not supported yet");
-    assert_eq!(gate_error(json!({"projection": "tiny-planet"})), "projection \"tiny-planet\" is not supported yet");
-    assert_eq!(gate_error(json!({"format": "svg"})), "format \"svg\" is not supported yet");
+    assert_eq!(
+        gate_error(json!({"projection": "fisheye"})),
+        "projection \"fisheye\" is not supported yet"
+    );
+    assert_eq!(
+        gate_error(json!({"projection": "tiny-planet"})),
+        "projection \"tiny-planet\" is not supported yet"
+    );
+    assert_eq!(
+        gate_error(json!({"format": "svg"})),
+        "format \"svg\" is not supported yet"
+    );
     for (name, p) in Projection::ALL {
         let gated = Config::from_json(&json!({ "projection": name }).to_string());
-        assert_eq!(gated.is_err(), UNSUPPORTED_PROJECTIONS.contains(&p), "{name}");
+        assert_eq!(
+            gated.is_err(),
+            UNSUPPORTED_PROJECTIONS.contains(&p),
+            "{name}"
+        );
     }
     // The first offending option in the reference's order is named.
-    assert_eq!(gate_error(json!({"ssao": true, "format": "svg", "mode": "x-ray"})), "format \"svg\" is not supported yet");
+    assert_eq!(
+        gate_error(json!({"ssao": true, "format": "svg", "mode": "x-ray"})),
+        "format \"svg\" is not supported yet"
+    );
 }
 
 #[test]

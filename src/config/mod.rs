@@ -382,7 +382,10 @@ impl Default for Config {
             color: Rgb::from_rgb8(0x44, 0x88, 0xcc),
             stroke: StrokeParams::default(),
             light_dir: [1.0, 2.0, 3.0],
-            ambient: Ambient { intensity: 0.15, hemisphere: None },
+            ambient: Ambient {
+                intensity: 0.15,
+                hemisphere: None,
+            },
             mode: RenderMode::Solid,
             xray_opacity: 0.1,
             cull_backface: true,

@@ -16,7 +16,10 @@ pub struct StrokeParams {
 
 impl Default for StrokeParams {
     fn default() -> Self {
-        StrokeParams { color: None, width: 0.0 }
+        StrokeParams {
+            color: None,
+            width: 0.0,
+        }
     }
 }
 
@@ -58,7 +61,10 @@ pub struct WireframeParams {
 
 impl Default for WireframeParams {
     fn default() -> Self {
-        WireframeParams { color: None, width: 1.0 }
+        WireframeParams {
+            color: None,
+            width: 1.0,
+        }
     }
 }
 
@@ -73,7 +79,10 @@ pub struct FresnelParams {
 
 impl Default for FresnelParams {
     fn default() -> Self {
-        FresnelParams { intensity: 0.3, power: 5.0 }
+        FresnelParams {
+            intensity: 0.3,
+            power: 5.0,
+        }
     }
 }
 
@@ -90,7 +99,11 @@ pub struct SssParams {
 
 impl Default for SssParams {
     fn default() -> Self {
-        SssParams { intensity: 0.5, power: 3.0, distortion: 0.2 }
+        SssParams {
+            intensity: 0.5,
+            power: 3.0,
+            distortion: 0.2,
+        }
     }
 }
 
@@ -142,8 +155,11 @@ pub enum ToneMethod {
 }
 
 impl ToneMethod {
-    pub const ALL: [(&'static str, ToneMethod); 3] =
-        [("", ToneMethod::None), ("reinhard", ToneMethod::Reinhard), ("aces", ToneMethod::Aces)];
+    pub const ALL: [(&'static str, ToneMethod); 3] = [
+        ("", ToneMethod::None),
+        ("reinhard", ToneMethod::Reinhard),
+        ("aces", ToneMethod::Aces),
+    ];
 }
 
 /// `tone_mapping`: `"aces"`, `"reinhard"`, `""` or `{method, exposure}`.
@@ -157,7 +173,10 @@ pub struct ToneMappingParams {
 
 impl Default for ToneMappingParams {
     fn default() -> Self {
-        ToneMappingParams { method: ToneMethod::None, exposure: 1.0 }
+        ToneMappingParams {
+            method: ToneMethod::None,
+            exposure: 1.0,
+        }
     }
 }
 
@@ -264,7 +283,10 @@ pub struct OutlineParams {
 
 impl Default for OutlineParams {
     fn default() -> Self {
-        OutlineParams { color: Rgb::BLACK, width: 2.0 }
+        OutlineParams {
+            color: Rgb::BLACK,
+            width: 2.0,
+        }
     }
 }
 
@@ -279,7 +301,10 @@ pub struct GroundShadowParams {
 
 impl Default for GroundShadowParams {
     fn default() -> Self {
-        GroundShadowParams { opacity: 0.3, color: Rgb::BLACK }
+        GroundShadowParams {
+            opacity: 0.3,
+            color: Rgb::BLACK,
+        }
     }
 }
 
@@ -343,7 +368,11 @@ pub enum ClipPlane {
     /// `clip: [a, b, c, d]` or `{plane: [a, b, c, d]}`: keep a·x + b·y + c·z + d ≥ 0 (world space).
     Equation([f64; 4]),
     /// A plane with this normal, placed along the model's extent.
-    Placed { normal: ClipNormal, at: ClipAt, keep: ClipKeep },
+    Placed {
+        normal: ClipNormal,
+        at: ClipAt,
+        keep: ClipKeep,
+    },
 }
 
 /// The normal of a placed clip plane.
@@ -376,7 +405,8 @@ pub enum ClipKeep {
 }
 
 impl ClipKeep {
-    pub const ALL: [(&'static str, ClipKeep); 2] = [("far", ClipKeep::Far), ("near", ClipKeep::Near)];
+    pub const ALL: [(&'static str, ClipKeep); 2] =
+        [("far", ClipKeep::Far), ("near", ClipKeep::Near)];
 }
 
 /// `clip`: `[a, b, c, d]` or `{plane | from | axis | normal, depth | distance, keep, cap, hatch}`.
@@ -416,8 +446,11 @@ pub enum HatchStyle {
 }
 
 impl HatchStyle {
-    pub const ALL: [(&'static str, HatchStyle); 3] =
-        [("lines", HatchStyle::Lines), ("cross", HatchStyle::Cross), ("crosses", HatchStyle::Crosses)];
+    pub const ALL: [(&'static str, HatchStyle); 3] = [
+        ("lines", HatchStyle::Lines),
+        ("cross", HatchStyle::Cross),
+        ("crosses", HatchStyle::Crosses),
+    ];
 }
 
 /// `clip.hatch`: `true` or `{style, angle, spacing, width, color}`.
@@ -462,7 +495,12 @@ pub struct SsaoParams {
 
 impl Default for SsaoParams {
     fn default() -> Self {
-        SsaoParams { samples: 16, radius: 0.5, bias: 0.025, strength: 1.0 }
+        SsaoParams {
+            samples: 16,
+            radius: 0.5,
+            bias: 0.025,
+            strength: 1.0,
+        }
     }
 }
 
@@ -479,7 +517,11 @@ pub struct BloomParams {
 
 impl Default for BloomParams {
     fn default() -> Self {
-        BloomParams { threshold: 0.8, intensity: 0.3, radius: 10.0 }
+        BloomParams {
+            threshold: 0.8,
+            intensity: 0.3,
+            radius: 10.0,
+        }
     }
 }
 
@@ -496,7 +538,11 @@ pub struct GlowParams {
 
 impl Default for GlowParams {
     fn default() -> Self {
-        GlowParams { color: Rgb::WHITE, intensity: 0.5, radius: 15.0 }
+        GlowParams {
+            color: Rgb::WHITE,
+            intensity: 0.5,
+            radius: 15.0,
+        }
     }
 }
 
@@ -548,6 +594,9 @@ pub struct TurntableParams {
 
 impl Default for TurntableParams {
     fn default() -> Self {
-        TurntableParams { iterations: 0, elevation: 40.0 }
+        TurntableParams {
+            iterations: 0,
+            elevation: 40.0,
+        }
     }
 }

@@ -24,7 +24,9 @@ pub fn did_you_mean<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
         return Some(candidate);
     }
     if word_lower.chars().count() >= 3 {
-        let mut prefixed = candidates.iter().filter(|c| c.to_lowercase().starts_with(&word_lower));
+        let mut prefixed = candidates
+            .iter()
+            .filter(|c| c.to_lowercase().starts_with(&word_lower));
         if let (Some(&only), None) = (prefixed.next(), prefixed.next()) {
             return Some(only);
         }
@@ -76,7 +78,14 @@ mod tests {
 
     #[test]
     fn suggestions() {
-        let keys = ["azimuth", "elevation", "gamma_correction", "point_size", "point_neighbors", "fov"];
+        let keys = [
+            "azimuth",
+            "elevation",
+            "gamma_correction",
+            "point_size",
+            "point_neighbors",
+            "fov",
+        ];
         assert_eq!(did_you_mean("azimut", &keys), Some("azimuth"));
         assert_eq!(did_you_mean("Elevaiton", &keys), Some("elevation"));
         assert_eq!(did_you_mean("gamma", &keys), Some("gamma_correction"));

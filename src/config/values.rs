@@ -35,7 +35,10 @@ impl<'a> Dict<'a> {
     /// Check every key of `map` against `keys`; an unknown key is an error
     /// with a "did you mean" from `keys`.
     pub fn new(path: &str, map: &'a Map<String, Value>, keys: &[&str]) -> Result<Dict<'a>> {
-        let dict = Dict { path: path.to_string(), map };
+        let dict = Dict {
+            path: path.to_string(),
+            map,
+        };
         for key in map.keys() {
             if keys.contains(&key.as_str()) {
                 continue;
@@ -43,12 +46,20 @@ impl<'a> Dict<'a> {
             let full = dict.key_path(key);
             return Err(Error::new(match did_you_mean(key, keys) {
                 Some(good) => {
-                    format!("unknown option `{full}`; did you mean `{}`?", dict.key_path(good))
+                    format!(
+                        "unknown option `{full}`; did you mean `{}`?",
+                        dict.key_path(good)
+                    )
                 }
                 None if path.is_empty() => {
-                    format!("unknown option `{full}` (the Config Reference lists the valid options)")
+                    format!(
+                        "unknown option `{full}` (the Config Reference lists the valid options)"
+                    )
                 }
-                None => format!("unknown option `{full}`; `{path}` takes {}", keys.join(", ")),
+                None => format!(
+                    "unknown option `{full}`; `{path}` takes {}",
+                    keys.join(", ")
+                ),
             }));
         }
         Ok(dict)
@@ -92,7 +103,8 @@ impl<'a> Dict<'a> {
 }
 
 pub(super) fn boolean(path: &str, v: &Value) -> Result<bool> {
-    v.as_bool().ok_or_else(|| expected(path, "true or false", v))
+    v.as_bool()
+        .ok_or_else(|| expected(path, "true or false", v))
 }
 
 /// The accepted range of a number.
@@ -169,7 +181,10 @@ pub(super) fn integer(path: &str, v: &Value, lo: u32, hi: u32) -> Result<u32> {
 
 /// `[x, y, z]` (or any length N) of finite numbers.
 pub(super) fn numbers<const N: usize>(path: &str, v: &Value, what: &str) -> Result<[f64; N]> {
-    let items = v.as_array().filter(|a| a.len() == N).ok_or_else(|| expected(path, what, v))?;
+    let items = v
+        .as_array()
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| expected(path, what, v))?;
     let mut out = [0.0; N];
     for (k, item) in items.iter().enumerate() {
         out[k] = number(&format!("{path}[{k}]"), item, Num::Any)?;
@@ -204,7 +219,9 @@ const COLOR: &str = "a hex colour like \"#f0f0f0\"";
 
 /// A hex colour `#rrggbb` / `#rgb`.
 pub(super) fn color(path: &str, v: &Value) -> Result<Rgb> {
-    v.as_str().and_then(Rgb::from_hex).ok_or_else(|| expected(path, COLOR, v))
+    v.as_str()
+        .and_then(Rgb::from_hex)
+        .ok_or_else(|| expected(path, COLOR, v))
 }
 
 /// A hex colour, or `"none"` / `""` for "no colour" (`None`).
@@ -283,7 +300,11 @@ pub(super) fn toggle<'a, T: Default>(
             read(&dict, &mut params)?;
             Ok(Some(params))
         }
-        _ => Err(expected(path, &format!("true, false or {}", dict_of(keys)), v)),
+        _ => Err(expected(
+            path,
+            &format!("true, false or {}", dict_of(keys)),
+            v,
+        )),
     }
 }
 
@@ -297,22 +318,37 @@ mod tests {
         assert_eq!(number("k", &json!(3), Num::Any), Ok(3.0));
         assert_eq!(number("k", &json!(0.5), Num::Closed(0.0, 1.0)), Ok(0.5));
         assert_eq!(
-            number("k", &json!(1.5), Num::Closed(0.0, 1.0)).expect_err("must fail").0,
+            number("k", &json!(1.5), Num::Closed(0.0, 1.0))
+                .expect_err("must fail")
+                .0,
             "k: expected a number from 0 to 1, got 1.5"
         );
         assert_eq!(
-            number("k", &json!("3"), Num::Positive).expect_err("must fail").0,
+            number("k", &json!("3"), Num::Positive)
+                .expect_err("must fail")
+                .0,
             "k: expected a number greater than 0, got \"3\""
         );
-        assert!(number32("k", &json!(1e300), Num::Any).is_err(), "overflows f32");
+        assert!(
+            number32("k", &json!(1e300), Num::Any).is_err(),
+            "overflows f32"
+        );
     }
 
     #[test]
     fn integers() {
         assert_eq!(integer("k", &json!(4), 0, 4), Ok(4));
         assert_eq!(integer("k", &json!(4.0), 0, 4), Ok(4));
-        assert_eq!(integer("k", &json!(2.5), 0, 4).expect_err("must fail").0, "k: expected an integer from 0 to 4, got 2.5");
-        assert_eq!(integer("k", &json!(-3), 1, u32::MAX).expect_err("must fail").0, "k: expected a positive integer, got -3");
+        assert_eq!(
+            integer("k", &json!(2.5), 0, 4).expect_err("must fail").0,
+            "k: expected an integer from 0 to 4, got 2.5"
+        );
+        assert_eq!(
+            integer("k", &json!(-3), 1, u32::MAX)
+                .expect_err("must fail")
+                .0,
+            "k: expected a positive integer, got -3"
+        );
         assert!(integer("k", &json!(u64::MAX), 0, u32::MAX).is_err());
     }
 
@@ -339,7 +375,9 @@ mod tests {
         let table = [("lines", 1), ("cross", 2)];
         assert_eq!(choice("k", &json!("cross"), &table), Ok(2));
         assert_eq!(
-            choice("k", &json!("line"), &table).expect_err("must fail").0,
+            choice("k", &json!("line"), &table)
+                .expect_err("must fail")
+                .0,
             "k: expected one of \"lines\", \"cross\", got \"line\"; did you mean \"lines\"?"
         );
     }
