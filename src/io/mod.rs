@@ -1,10 +1,18 @@
 //! Model loading: STL, OBJ and PLY bytes to a [`Mesh`](crate::geometry::Mesh).
+//!
+//! Every error names the format and where: the line for text files, the byte
+//! offset for binary ones. No count read from a file sizes an allocation
+//! before the bytes that could hold it have been seen.
 
 pub mod obj;
 pub mod ply;
 pub mod stl;
+pub mod triangulate;
 
-use crate::geometry::Mesh;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use crate::geometry::{Mesh, MeshBuilder};
 use crate::Result;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,5 +58,144 @@ pub fn load(format: ModelFormat, bytes: &[u8]) -> Result<Mesh> {
         ModelFormat::Stl => stl::parse(bytes),
         ModelFormat::Obj => obj::parse(bytes),
         ModelFormat::Ply => ply::parse(bytes),
+    }
+}
+
+/// FxHash-style multiply-rotate hasher for the vertex welder's bit keys
+/// (MEASURE: vs SipHash). Output never depends on the map's iteration
+/// order, only on lookups.
+#[derive(Default)]
+pub(crate) struct BitsHasher(u64);
+
+impl Hasher for BitsHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
+/// Merges vertices whose coordinates are bitwise equal (after turning -0.0
+/// into 0.0). New vertices get indices in order of first appearance, so the
+/// output is deterministic.
+#[derive(Default)]
+pub(crate) struct Welder {
+    map: HashMap<[u64; 3], u32, BuildHasherDefault<BitsHasher>>,
+}
+
+impl Welder {
+    pub fn with_capacity(n: usize) -> Welder {
+        Welder { map: HashMap::with_capacity_and_hasher(n, Default::default()) }
+    }
+
+    /// The index of `p` in `b.positions`, appending it if it is new.
+    pub fn index(&mut self, b: &mut MeshBuilder, p: [f64; 3]) -> u32 {
+        let key = p.map(|c| (c + 0.0).to_bits());
+        let next = b.positions.len() as u32;
+        let i = *self.map.entry(key).or_insert(next);
+        if i == next {
+            b.positions.push(p);
+        }
+        i
+    }
+}
+
+/// Normals as given by a file, made unit length; `None` when any of them is
+/// zero or not finite (the renderer then computes its own).
+pub(crate) fn unit_normals(normals: &[[f64; 3]]) -> Option<Vec<[f32; 3]>> {
+    normals
+        .iter()
+        .map(|n| {
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            if len > 0.0 && len.is_finite() {
+                Some([(n[0] / len) as f32, (n[1] / len) as f32, (n[2] / len) as f32])
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// A colour channel in 0..=1: clamped, and 0 when it is not a number.
+pub(crate) fn channel(c: f64) -> f32 {
+    if c.is_nan() {
+        0.0
+    } else {
+        c.clamp(0.0, 1.0) as f32
+    }
+}
+
+/// Triangulate polygon `poly` into `b.indices`, repeating its per-face
+/// attributes (`color`, `group`, `material`) once per triangle.
+pub(crate) fn push_polygon(
+    b: &mut MeshBuilder,
+    poly: &[u32],
+    color: Option<[f32; 3]>,
+    group: Option<u16>,
+    material: Option<u16>,
+) {
+    let added = if poly.len() == 3 {
+        b.indices.push([poly[0], poly[1], poly[2]]);
+        1
+    } else {
+        triangulate::triangulate(poly, &b.positions, &mut b.indices)
+    };
+    for _ in 0..added {
+        if let Some(c) = color {
+            b.face_colors.push(c);
+        }
+        if let Some(g) = group {
+            b.face_groups.push(g);
+        }
+        if let Some(m) = material {
+            b.face_materials.push(m);
+        }
+    }
+}
+
+/// The 1-based line number of byte `offset` in `text`.
+pub(crate) fn line_at(text: &[u8], offset: usize) -> usize {
+    1 + text[..offset.min(text.len())].iter().filter(|&&c| c == b'\n').count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn welder_merges_bitwise_equal_positions_in_first_appearance_order() {
+        let mut b = MeshBuilder::default();
+        let mut w = Welder::default();
+        let ids: Vec<u32> = [[1.0, 2.0, 3.0], [0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [-0.0, 0.0, 0.0]]
+            .into_iter()
+            .map(|p| w.index(&mut b, p))
+            .collect();
+        assert_eq!(ids, vec![0, 1, 0, 1]);
+        assert_eq!(b.positions.len(), 2);
+    }
+
+    #[test]
+    fn normals_and_channels() {
+        assert_eq!(unit_normals(&[[0.0, 0.0, 2.0]]), Some(vec![[0.0, 0.0, 1.0]]));
+        assert_eq!(unit_normals(&[[0.0, 0.0, 2.0], [0.0; 3]]), None);
+        assert_eq!(channel(f64::NAN), 0.0);
+        assert_eq!(channel(1.5), 1.0);
+    }
+
+    #[test]
+    fn formats_by_name_and_path() {
+        assert_eq!(ModelFormat::from_path("a/b.STL"), Some(ModelFormat::Stl));
+        assert_eq!(ModelFormat::from_path("x.le_stlb"), Some(ModelFormat::Stl));
+        assert_eq!(ModelFormat::from_name("Ply"), Some(ModelFormat::Ply));
+        assert_eq!(ModelFormat::from_path("noext"), None);
     }
 }
