@@ -1,1 +1,96 @@
-//! The one wiring file: turns a config and a scene into the pass graph.
+//! The one wiring file: turns a config and a mesh into the pass graph.
+//!
+//! Nowhere else decides which passes run. Each `passes::<name>::add` declares
+//! its planes; what is not needed is never added (or is culled at compile).
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use crate::camera::{self, Camera};
+use crate::color::decode_rgb;
+use crate::config::{Antialias, Config, OutputFormat, Rgb};
+use crate::geometry::normals::{corner_normals, face_normals, CREASE_DEGREES};
+use crate::geometry::Mesh;
+use crate::graph::{FrameSize, Graph};
+use crate::passes::{fxaa, raster, resolve, shade};
+use crate::{bail, Result};
+
+/// The largest image rendered, in pixels (8192 × 8192): beyond it the frame
+/// buffers alone would exceed what a wasm plugin can address comfortably.
+pub const MAX_PIXELS: u64 = 8192 * 8192;
+
+/// A graph ready to compile, with what was resolved on the way.
+pub struct Frame {
+    pub graph: Graph,
+    pub camera: Camera,
+}
+
+/// Build the pass graph that renders `mesh` with `config`.
+pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
+    if config.format == OutputFormat::Svg {
+        bail!("format \"svg\" is not supported yet");
+    }
+    if mesh.is_point_set() {
+        bail!("the model is a point cloud ({} points, no faces); point clouds are not supported yet", mesh.vertex_count());
+    }
+    if mesh.triangle_count() == 0 {
+        bail!("the model has no triangles to render");
+    }
+    let (w, h) = (config.width, config.height);
+    if w == 0 || h == 0 || w as u64 * h as u64 > MAX_PIXELS {
+        bail!("width × height: {w} × {h} pixels is outside 1 × 1 ..= 8192 × 8192 pixels");
+    }
+    let frame = FrameSize { width: w, height: h, factor: config.antialias.factor() };
+    let camera = camera::resolve(config, mesh, w as f64 / h as f64)?;
+
+    let setup = Arc::new(raster::Setup::new(
+        mesh,
+        camera.view_proj_f32(),
+        frame,
+        raster::RasterParams { cull_backface: config.cull_backface },
+    ));
+
+    // Colours live in the lighting space: linear when gamma_correction is on.
+    let space = |c: Rgb| if config.gamma_correction { decode_rgb(c.0) } else { c.0 };
+    let space3 = |c: [f32; 3]| if config.gamma_correction { decode_rgb(c) } else { c };
+    let surface = Arc::new(shade::Surface {
+        positions: mesh.positions.clone(),
+        indices: mesh.indices.clone(),
+        face_normals: face_normals(mesh),
+        smooth: config.smooth.then(|| corner_normals(mesh, CREASE_DEGREES)),
+        face_colors: mesh.face_colors.as_ref().map(|v| v.iter().map(|c| space3(*c)).collect()),
+        vertex_colors: mesh.vertex_colors.as_ref().map(|v| v.iter().map(|c| space3(*c)).collect()),
+    });
+    let light = Vec3::from_array(config.light_dir.map(|x| x as f32)).normalize_or_zero();
+    let params = shade::ShadeParams {
+        base: space(config.color),
+        light: light.to_array(),
+        ambient: config.ambient.intensity,
+        hemisphere: config.ambient.hemisphere.map(|(s, g)| (space(s), space(g))),
+        up: camera.up.as_vec3().to_array(),
+        specular: config.specular,
+        shininess: config.shininess,
+        view_dir: (!camera.perspective).then(|| camera.to_eye(camera.target).as_vec3().to_array()),
+        eye: camera.eye.as_vec3().to_array(),
+    };
+
+    let mut graph = Graph::new(frame);
+    let vis = raster::add(&mut graph, setup.clone());
+    let color = shade::add(&mut graph, vis.tri, setup.clone(), surface, params);
+    let resolved = resolve::add(
+        &mut graph,
+        color,
+        resolve::ResolveParams {
+            background: config.background.map(space),
+            opacity: config.opacity,
+            srgb: config.gamma_correction,
+        },
+    );
+    let out = match config.antialias {
+        Antialias::Fxaa => fxaa::add(&mut graph, resolved, setup),
+        Antialias::Off | Antialias::Supersample(_) => resolved,
+    };
+    graph.present(out);
+    Ok(Frame { graph, camera })
+}

@@ -6,6 +6,7 @@
 //! builds the pass [`graph`] from the [`config::Config`] → compile → execute.
 
 pub mod camera;
+pub mod color;
 pub mod config;
 pub mod error;
 pub mod frame;

@@ -1,8 +1,9 @@
 //! The render entry points shared by the plugin, the CLI and the tests.
 use crate::config::Config;
 use crate::geometry::Mesh;
+use crate::graph::{Buffer, Observer};
 use crate::io::ModelFormat;
-use crate::Result;
+use crate::{frame, Result};
 
 /// An RGBA8 image, rows top to bottom, not premultiplied.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -19,10 +20,37 @@ pub enum Output {
     Svg(String),
 }
 
+impl Output {
+    pub fn into_image(self) -> Option<Image> {
+        match self {
+            Output::Raster(img) => Some(img),
+            Output::Svg(_) => None,
+        }
+    }
+}
+
 /// Render a parsed mesh with a validated config.
 pub fn render(mesh: &Mesh, config: &Config) -> Result<Output> {
-    let _ = (mesh, config);
-    crate::bail!("render: not implemented yet")
+    render_with(mesh, config, None)
+}
+
+/// Render, showing every intermediate plane to `observer` (runs serially).
+pub fn render_observed(mesh: &Mesh, config: &Config, observer: &mut Observer) -> Result<Output> {
+    render_with(mesh, config, Some(observer))
+}
+
+fn render_with(mesh: &Mesh, config: &Config, observer: Option<&mut Observer>) -> Result<Output> {
+    let f = frame::build(mesh, config)?;
+    let size = f.graph.frame;
+    let plan = f.graph.compile()?;
+    let mut out = match observer {
+        Some(obs) => plan.execute_observed(obs)?,
+        None => plan.execute()?,
+    };
+    match out.pop() {
+        Some(Buffer::Rgba8(rgba)) => Ok(Output::Raster(Image { width: size.width, height: size.height, rgba })),
+        _ => crate::bail!("render: the presented plane is not an RGBA8 image"),
+    }
 }
 
 /// Parse the model and the JSON config, then render.

@@ -1,1 +1,148 @@
-//! Vertex normals: angle-weighted, split at a crease angle.
+//! Vertex normals: angle-weighted averages of face normals, split at a crease angle.
+//!
+//! Each triangle corner gets the angle-weighted mean of the normals of the
+//! faces around its vertex that lie within the crease angle of the corner's
+//! own face, so a cube stays crisp while a scanned surface becomes smooth.
+//! Corners that end up with the same normal share one entry.
+
+use glam::Vec3;
+
+use super::Mesh;
+
+/// The default crease angle: faces meeting at a sharper angle keep a hard edge.
+pub const CREASE_DEGREES: f32 = 60.0;
+
+/// Normals and, per triangle, the index of each corner's normal.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CornerNormals {
+    pub normals: Vec<[f32; 3]>,
+    pub corners: Vec<[u32; 3]>,
+}
+
+/// Unit face normals (counter-clockwise winding); zero for degenerate faces.
+pub fn face_normals(mesh: &Mesh) -> Vec<Vec3> {
+    mesh.indices
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| Vec3::from_array(mesh.positions[i as usize]));
+            (b - a).cross(c - a).normalize_or_zero()
+        })
+        .collect()
+}
+
+/// Smooth normals split at `crease_degrees`.
+pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
+    let nv = mesh.positions.len();
+    let faces = &mesh.indices;
+    let fnorm = face_normals(mesh);
+
+    // Vertex → incident (face, corner) lists in CSR form.
+    let mut start = vec![0u32; nv + 1];
+    for t in faces {
+        for &v in t {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..nv {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut incident = vec![0u32; faces.len() * 3];
+    for (f, t) in faces.iter().enumerate() {
+        for (k, &v) in t.iter().enumerate() {
+            incident[fill[v as usize] as usize] = (f * 3 + k) as u32;
+            fill[v as usize] += 1;
+        }
+    }
+
+    // Corner angle weights.
+    let angle = |f: usize, k: usize| -> f32 {
+        let t = faces[f];
+        let p = |i: usize| Vec3::from_array(mesh.positions[t[i] as usize]);
+        let (a, b, c) = (p(k), p((k + 1) % 3), p((k + 2) % 3));
+        let (u, w) = ((b - a).normalize_or_zero(), (c - a).normalize_or_zero());
+        libm::acosf(u.dot(w).clamp(-1.0, 1.0))
+    };
+    let mut weight = vec![0f32; faces.len() * 3];
+    for f in 0..faces.len() {
+        for k in 0..3 {
+            weight[f * 3 + k] = angle(f, k);
+        }
+    }
+
+    let cos_crease = libm::cosf(crease_degrees.to_radians());
+    let mut out = CornerNormals { normals: Vec::new(), corners: vec![[0; 3]; faces.len()] };
+    // Per vertex, the normals emitted so far (dedupe within the vertex).
+    let mut local: Vec<(Vec3, u32)> = Vec::new();
+    for v in 0..nv {
+        local.clear();
+        let around = &incident[start[v] as usize..start[v + 1] as usize];
+        for &c in around {
+            let f = (c / 3) as usize;
+            let nf = fnorm[f];
+            let mut sum = Vec3::ZERO;
+            for &d in around {
+                let g = (d / 3) as usize;
+                if nf.dot(fnorm[g]) >= cos_crease {
+                    sum += fnorm[g] * weight[d as usize];
+                }
+            }
+            let n = sum.try_normalize().unwrap_or(nf);
+            let id = match local.iter().find(|(m, _)| (*m - n).length_squared() < 1e-12) {
+                Some(&(_, id)) => id,
+                None => {
+                    let id = out.normals.len() as u32;
+                    out.normals.push(n.to_array());
+                    local.push((n, id));
+                    id
+                }
+            };
+            out.corners[f][(c % 3) as usize] = id;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::MeshBuilder;
+
+    /// A closed unit cube, 12 triangles, counter-clockwise seen from outside.
+    pub(crate) fn cube() -> Mesh {
+        let mut b = MeshBuilder::default();
+        for i in 0..8 {
+            b.positions.push([(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]);
+        }
+        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        for q in quads {
+            b.indices.push([q[0], q[1], q[2]]);
+            b.indices.push([q[0], q[2], q[3]]);
+        }
+        b.finish()
+    }
+
+    #[test]
+    fn a_cube_keeps_its_faces_flat() {
+        let m = cube();
+        let n = corner_normals(&m, CREASE_DEGREES);
+        assert_eq!(n.normals.len(), 24, "each of 8 vertices has 3 face normals");
+        let fnorm = face_normals(&m);
+        for (f, c) in n.corners.iter().enumerate() {
+            for &i in c {
+                assert!((Vec3::from_array(n.normals[i as usize]) - fnorm[f]).length() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn a_large_crease_angle_smooths_the_cube_corners() {
+        let m = cube();
+        let n = corner_normals(&m, 180.0);
+        assert_eq!(n.normals.len(), 8);
+        for v in &n.normals {
+            let v = Vec3::from_array(*v);
+            assert!((v.abs() - Vec3::splat(1.0 / 3f32.sqrt())).length() < 1e-5);
+        }
+    }
+}

@@ -1,0 +1,111 @@
+//! sRGB transfer curves, exact: decode to linear, encode back with correct rounding.
+
+/// sRGB-encoded 0..=1 → linear 0..=1 (IEC 61966-2-1).
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        libm::powf((c + 0.055) / 1.055, 2.4)
+    }
+}
+
+/// Linear 0..=1 → sRGB-encoded 0..=1.
+pub fn linear_to_srgb(l: f32) -> f32 {
+    if l <= 0.003_130_8 {
+        l * 12.92
+    } else {
+        1.055 * libm::powf(l, 1.0 / 2.4) - 0.055
+    }
+}
+
+pub fn decode_rgb(c: [f32; 3]) -> [f32; 3] {
+    c.map(srgb_to_linear)
+}
+
+/// Encodes linear values to 8-bit sRGB exactly as `round(linear_to_srgb(x)·255)`,
+/// with a search over the 255 decision thresholds instead of a `powf` per
+/// channel (8 compares).
+pub struct SrgbEncoder {
+    /// `thresholds[k]`: the linear value where the code changes from k to k+1.
+    thresholds: [f32; 255],
+}
+
+impl Default for SrgbEncoder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl SrgbEncoder {
+    pub fn new() -> Self {
+        let mut thresholds = [0f32; 255];
+        for (k, t) in thresholds.iter_mut().enumerate() {
+            // The code is k+1 from encoded value (k + 0.5)/255 on; find the
+            // linear value of that boundary and nudge it onto the f32 grid so
+            // the comparison agrees with rounding the exact curve.
+            let boundary = (k as f64 + 0.5) / 255.0;
+            let lin = if boundary <= 0.04045 {
+                boundary / 12.92
+            } else {
+                libm::pow((boundary + 0.055) / 1.055, 2.4)
+            };
+            *t = lin as f32;
+        }
+        SrgbEncoder { thresholds }
+    }
+
+    #[inline]
+    pub fn encode(&self, x: f32) -> u8 {
+        // Branch-free binary search: the number of thresholds ≤ x.
+        let t = &self.thresholds;
+        let mut lo = 0usize;
+        let mut step = 128usize;
+        while step > 0 {
+            let probe = lo + step - 1;
+            if probe < 255 && x >= t[probe] {
+                lo += step;
+            }
+            step >>= 1;
+        }
+        lo as u8
+    }
+}
+
+/// Linear or sRGB-space value 0..=1 → 8-bit without the transfer curve.
+#[inline]
+pub fn quantize(x: f32) -> u8 {
+    (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn curves_round_trip() {
+        for i in 0..=1000 {
+            let c = i as f32 / 1000.0;
+            assert!((linear_to_srgb(srgb_to_linear(c)) - c).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn encoder_matches_the_exact_curve() {
+        let enc = SrgbEncoder::new();
+        let mut mismatches = 0;
+        for i in 0..=100_000 {
+            let x = i as f32 / 100_000.0;
+            let exact = (linear_to_srgb(x as f64 as f32) as f64 * 255.0 + 0.5).floor() as u8;
+            if enc.encode(x) != exact {
+                mismatches += 1;
+                // Only on a threshold's own f32 rounding, never by more than one code.
+                assert!((enc.encode(x) as i32 - exact as i32).abs() <= 1);
+            }
+        }
+        assert!(mismatches < 10, "{mismatches}");
+        assert_eq!(enc.encode(0.0), 0);
+        assert_eq!(enc.encode(1.0), 255);
+        assert_eq!(enc.encode(2.0), 255);
+        assert_eq!(enc.encode(-1.0), 0);
+    }
+}

@@ -1,0 +1,226 @@
+//! fxaa: fast approximate antialiasing of the encoded image (`antialias: 1`).
+//!
+//! Reads `resolve.rgba` (frame, a neighbourhood around each tile). Writes
+//! `fxaa.rgba` (frame, RGBA8). Present only at `antialias: 1`.
+//!
+//! The method of Lottes' FXAA: find pixels whose luma contrast with their
+//! four neighbours is high, decide whether the edge through them is
+//! horizontal or vertical, walk along it to both ends, and blend each pixel
+//! with its neighbour across the edge by how far it sits from the edge's
+//! midpoint (plus a sub-pixel term for isolated specks). Blending is done on
+//! premultiplied values so edges against a transparent background stay clean.
+//! Tiles with no geometry are uniform inside: only their border is filtered.
+
+use std::sync::Arc;
+
+use super::raster::Setup;
+use crate::graph::{Format, Graph, PlaneId, Scope};
+
+/// Skip pixels whose local contrast is below max(EDGE_MIN, EDGE_REL·max luma).
+const EDGE_MIN: f32 = 0.0312;
+const EDGE_REL: f32 = 0.125;
+/// Steps walked along an edge in each direction, and their lengths in pixels.
+const STEPS: [f32; 10] = [1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0];
+const SUBPIXEL: f32 = 0.75;
+
+pub fn add(graph: &mut Graph, input: PlaneId, setup: Arc<Setup>) -> PlaneId {
+    let mut pass = graph.pass("fxaa");
+    pass.read_neighbourhood(input);
+    let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
+    pass.run(move |ctx| {
+        let t = ctx.tile;
+        let (w, h) = (ctx.frame.width as i32, ctx.frame.height as i32);
+        let src = ctx.inputs[0].rgba8();
+        let y0 = ctx.outputs[0].y0 as i32;
+        let dst = ctx.outputs[0].rgba8_mut();
+        let img = Image { px: src, w, h };
+        let empty = setup.tile_is_empty(t.index);
+        for py in t.y as i32..(t.y + t.h) as i32 {
+            for px in t.x as i32..(t.x + t.w) as i32 {
+                let o = ((py - y0) * w + px) as usize * 4;
+                let border = py == t.y as i32 || px == t.x as i32 || py == (t.y + t.h) as i32 - 1 || px == (t.x + t.w) as i32 - 1;
+                let p = if empty && !border { img.get(px, py) } else { img.filter(px, py) };
+                dst[o..o + 4].copy_from_slice(&p);
+            }
+        }
+        Ok(())
+    });
+    out
+}
+
+struct Image<'a> {
+    px: &'a [u8],
+    w: i32,
+    h: i32,
+}
+
+impl Image<'_> {
+    #[inline]
+    fn get(&self, x: i32, y: i32) -> [u8; 4] {
+        let x = x.clamp(0, self.w - 1);
+        let y = y.clamp(0, self.h - 1);
+        let o = (y * self.w + x) as usize * 4;
+        [self.px[o], self.px[o + 1], self.px[o + 2], self.px[o + 3]]
+    }
+
+    /// Luma of the premultiplied colour (perceptual weights on sRGB values).
+    #[inline]
+    fn luma(&self, x: i32, y: i32) -> f32 {
+        let p = self.get(x, y);
+        let a = p[3] as f32 * (1.0 / 255.0);
+        (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) * (a / 255.0)
+    }
+
+    fn filter(&self, x: i32, y: i32) -> [u8; 4] {
+        let m = self.luma(x, y);
+        let n = self.luma(x, y - 1);
+        let s = self.luma(x, y + 1);
+        let e = self.luma(x + 1, y);
+        let wl = self.luma(x - 1, y);
+        let hi = m.max(n).max(s).max(e).max(wl);
+        let lo = m.min(n).min(s).min(e).min(wl);
+        let range = hi - lo;
+        if range < EDGE_MIN.max(hi * EDGE_REL) {
+            return self.get(x, y);
+        }
+        let nw = self.luma(x - 1, y - 1);
+        let ne = self.luma(x + 1, y - 1);
+        let sw = self.luma(x - 1, y + 1);
+        let se = self.luma(x + 1, y + 1);
+
+        // Sub-pixel aliasing: how much the centre differs from its neighbourhood.
+        let avg = (2.0 * (n + s + e + wl) + nw + ne + sw + se) / 12.0;
+        let sub = ((avg - m).abs() / range).clamp(0.0, 1.0);
+        let sub = (-2.0 * sub + 3.0) * sub * sub;
+        let sub = sub * sub * SUBPIXEL;
+
+        // Edge orientation from the 3×3 second derivatives: a horizontal
+        // edge changes fast vertically (columns), a vertical one along rows.
+        let horiz = (nw + sw - 2.0 * wl).abs() + 2.0 * (n + s - 2.0 * m).abs() + (ne + se - 2.0 * e).abs();
+        let vert = (nw + ne - 2.0 * n).abs() + 2.0 * (wl + e - 2.0 * m).abs() + (sw + se - 2.0 * s).abs();
+        let horizontal = horiz >= vert;
+
+        // The side of the edge with the larger gradient.
+        let (l1, l2) = if horizontal { (n, s) } else { (wl, e) };
+        let (g1, g2) = ((l1 - m).abs(), (l2 - m).abs());
+        let (step, l_side) = if g1 >= g2 { (-1i32, l1) } else { (1i32, l2) };
+        let gradient = g1.max(g2) * 0.25;
+        let edge_luma = 0.5 * (m + l_side);
+
+        // Walk along the edge, sampling half-way between this row and the
+        // neighbouring one (the average of the two pixels).
+        let (dx, dy) = if horizontal { (1, 0) } else { (0, 1) };
+        let (ox, oy) = if horizontal { (0, step) } else { (step, 0) };
+        let sample = |t: f32| -> f32 {
+            // Linear interpolation along the edge between whole pixels.
+            let f = libm::floorf(t);
+            let fr = t - f;
+            let at = |k: i32| {
+                let (px, py) = (x + dx * k, y + dy * k);
+                0.5 * (self.luma(px, py) + self.luma(px + ox, py + oy))
+            };
+            let k = f as i32;
+            at(k) * (1.0 - fr) + at(k + 1) * fr
+        };
+        let mut dist_neg = 0.0;
+        let mut dist_pos = 0.0;
+        let (mut end_neg, mut end_pos) = (false, false);
+        let (mut d_neg, mut d_pos) = (0.0, 0.0);
+        for &st in &STEPS {
+            if !end_neg {
+                dist_neg += st;
+                d_neg = sample(-dist_neg) - edge_luma;
+                end_neg = d_neg.abs() >= gradient;
+            }
+            if !end_pos {
+                dist_pos += st;
+                d_pos = sample(dist_pos) - edge_luma;
+                end_pos = d_pos.abs() >= gradient;
+            }
+            if end_neg && end_pos {
+                break;
+            }
+        }
+        let below = m < edge_luma;
+        let (dist, d_end) = if dist_neg < dist_pos { (dist_neg, d_neg) } else { (dist_pos, d_pos) };
+        // Blend only when the end we stop at is the one where the edge turns
+        // towards this pixel's side.
+        let edge_offset = if (d_end < 0.0) != below { 0.5 - dist / (dist_neg + dist_pos) } else { 0.0 };
+        let offset = edge_offset.max(sub).clamp(0.0, 1.0);
+        if offset <= 0.0 {
+            return self.get(x, y);
+        }
+        let a = self.get(x, y);
+        let b = self.get(x + ox, y + oy);
+        blend_premultiplied(a, b, offset)
+    }
+}
+
+/// Mix two straight-alpha pixels by `t` (0 → `a`) in premultiplied space.
+fn blend_premultiplied(a: [u8; 4], b: [u8; 4], t: f32) -> [u8; 4] {
+    let (aa, ba) = (a[3] as f32, b[3] as f32);
+    let alpha = aa + (ba - aa) * t;
+    if alpha <= 0.0 {
+        return [0, 0, 0, 0];
+    }
+    let mut out = [0u8; 4];
+    for k in 0..3 {
+        let pa = a[k] as f32 * aa;
+        let pb = b[k] as f32 * ba;
+        out[k] = ((pa + (pb - pa) * t) / alpha + 0.5).clamp(0.0, 255.0) as u8;
+    }
+    out[3] = (alpha + 0.5).clamp(0.0, 255.0) as u8;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(w: i32, h: i32, f: impl Fn(i32, i32) -> u8) -> Vec<u8> {
+        let mut v = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let c = f(x, y);
+                v.extend([c, c, c, 255]);
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn flat_regions_are_untouched() {
+        let px = image(16, 16, |_, _| 120);
+        let img = Image { px: &px, w: 16, h: 16 };
+        for y in 0..16 {
+            for x in 0..16 {
+                assert_eq!(img.filter(x, y), [120, 120, 120, 255]);
+            }
+        }
+    }
+
+    #[test]
+    fn a_stair_stepped_edge_is_softened() {
+        // A shallow dark/light edge: y < x/4 is white.
+        let px = image(32, 16, |x, y| if 4 * y < x { 255 } else { 0 });
+        let img = Image { px: &px, w: 32, h: 16 };
+        let mut changed = 0;
+        for y in 1..15 {
+            for x in 1..31 {
+                let f = img.filter(x, y)[0];
+                let o = img.get(x, y)[0];
+                if f != o {
+                    changed += 1;
+                    assert!(f > 0 && f < 255, "blends are intermediate");
+                }
+            }
+        }
+        assert!(changed > 10, "{changed}");
+    }
+
+    #[test]
+    fn blending_against_transparency_keeps_colour() {
+        let p = blend_premultiplied([200, 100, 50, 255], [0, 0, 0, 0], 0.5);
+        assert_eq!(p, [200, 100, 50, 128]);
+    }
+}

@@ -1,0 +1,527 @@
+//! raster: the visibility pass — which triangle covers each sample, and how deep.
+//!
+//! Reads: nothing (the triangles binned by [`Setup::new`]). Writes, per tile:
+//! `raster.tri` (u32: the sub-triangle id covering each sample, or [`NONE`])
+//! and `raster.depth` (f32, NDC depth in 0..=1). Never culled in a PNG render.
+//!
+//! Setup transforms the vertices to clip space, clips in homogeneous space
+//! against the near plane and a guard band (so a camera inside the model
+//! works), snaps vertices to 1/256 sample, culls back faces when asked and
+//! bins the sub-triangles per tile in submission order. Rasterization is
+//! watertight: integer edge functions with the top-left fill rule, so a
+//! sample on an edge shared by two triangles is covered exactly once.
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec4};
+
+use crate::geometry::Mesh;
+use crate::graph::{Format, FrameSize, Graph, PlaneId, Scope, TILE};
+
+/// No triangle covers the sample.
+pub const NONE: u32 = u32::MAX;
+/// Set in a sub-triangle's `source` when the original triangle faces away.
+pub const BACK_FACING: u32 = 1 << 31;
+
+/// `clip_ref` of a sub-triangle that is its original triangle.
+pub const IDENTITY: u32 = u32::MAX;
+/// `clip_ref` of a sub-triangle that is its original with vertices 1, 2 swapped.
+pub const SWAPPED: u32 = u32::MAX - 1;
+
+/// Sub-sample precision: 8 bits (1/256 sample).
+const SUBPIXEL_BITS: u32 = 8;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// The guard band: geometry is clipped to |x|, |y| ≤ GUARD·w, which keeps
+/// fixed-point coordinates (and edge-function products) far inside i64.
+const GUARD: f32 = 2.0;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RasterParams {
+    /// Drop triangles that face away from the camera.
+    pub cull_backface: bool,
+}
+
+/// The screen-space triangles of a frame, binned per tile. Structure of
+/// arrays: one `Vec` per attribute, indexed by sub-triangle id.
+#[derive(Debug, Default)]
+pub struct Setup {
+    /// Fixed-point sample-space vertex coordinates (1/256 sample), wound so
+    /// that covered samples have non-negative edge functions.
+    pub xs: Vec<[i32; 3]>,
+    pub ys: Vec<[i32; 3]>,
+    /// Depth plane: z = d[0]·x + d[1]·y + d[2] at sample-space (x, y).
+    pub depth: Vec<[f32; 3]>,
+    /// 1/w of each vertex (perspective-correct interpolation).
+    pub inv_w: Vec<[f32; 3]>,
+    /// The original triangle (| [`BACK_FACING`]).
+    pub source: Vec<u32>,
+    /// For sub-triangles made by clipping: the barycentric coordinates of
+    /// their vertices in the original triangle (index into `clip_bary`);
+    /// [`IDENTITY`] when the vertices are the original ones in order,
+    /// [`SWAPPED`] when they are the original ones with 1 and 2 swapped.
+    pub clip_ref: Vec<u32>,
+    pub clip_bary: Vec<[[f32; 3]; 3]>,
+    /// Per tile, the sub-triangles overlapping it (CSR: `bin_start[t]..bin_start[t+1]`).
+    pub bin_start: Vec<u32>,
+    pub bins: Vec<u32>,
+}
+
+#[derive(Clone, Copy)]
+struct ClipVert {
+    p: Vec4,
+    /// Barycentric coordinates in the original triangle.
+    b: [f32; 3],
+}
+
+impl Setup {
+    /// Transform, clip, snap, cull and bin the mesh's triangles.
+    pub fn new(mesh: &Mesh, view_proj: Mat4, frame: FrameSize, params: RasterParams) -> Setup {
+        let clip: Vec<Vec4> = mesh
+            .positions
+            .iter()
+            .map(|p| view_proj * Vec4::new(p[0], p[1], p[2], 1.0))
+            .collect();
+        let (sw, sh) = frame.samples();
+        let mut s = Setup::default();
+        let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
+        let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
+        for (t, tri) in mesh.indices.iter().enumerate() {
+            let v = tri.map(|i| clip[i as usize]);
+            // Trivial reject: all three vertices outside one plane.
+            let outside = |f: &dyn Fn(Vec4) -> bool| f(v[0]) && f(v[1]) && f(v[2]);
+            if outside(&|p| p.z < 0.0)
+                || outside(&|p| p.z > p.w)
+                || outside(&|p| p.x > p.w)
+                || outside(&|p| p.x < -p.w)
+                || outside(&|p| p.y > p.w)
+                || outside(&|p| p.y < -p.w)
+            {
+                continue;
+            }
+            let inside_all = v.iter().all(|p| {
+                p.z >= 0.0 && p.w > 0.0 && p.x.abs() <= GUARD * p.w && p.y.abs() <= GUARD * p.w
+            });
+            poly.clear();
+            poly.extend((0..3).map(|k| {
+                let mut b = [0.0; 3];
+                b[k] = 1.0;
+                ClipVert { p: v[k], b }
+            }));
+            if !inside_all {
+                // Sutherland–Hodgman against z ≥ 0 and the guard band.
+                let planes: [fn(Vec4) -> f32; 5] = [
+                    |p| p.z,
+                    |p| GUARD * p.w - p.x,
+                    |p| GUARD * p.w + p.x,
+                    |p| GUARD * p.w - p.y,
+                    |p| GUARD * p.w + p.y,
+                ];
+                for plane in planes {
+                    clip_polygon(&poly, &mut tmp, plane);
+                    std::mem::swap(&mut poly, &mut tmp);
+                    if poly.len() < 3 {
+                        break;
+                    }
+                }
+                if poly.len() < 3 {
+                    continue;
+                }
+            }
+            for k in 1..poly.len() - 1 {
+                s.push(t as u32, [poly[0], poly[k], poly[k + 1]], !inside_all, sw, sh, params);
+            }
+        }
+        s.bin(frame);
+        s
+    }
+
+    fn push(&mut self, source: u32, v: [ClipVert; 3], clipped: bool, sw: u32, sh: u32, params: RasterParams) {
+        let mut x = [0i32; 3];
+        let mut y = [0i32; 3];
+        let mut z = [0f32; 3];
+        let mut iw = [0f32; 3];
+        for k in 0..3 {
+            let w = v[k].p.w;
+            iw[k] = 1.0 / w;
+            let nx = v[k].p.x * iw[k];
+            let ny = v[k].p.y * iw[k];
+            z[k] = v[k].p.z * iw[k];
+            // NDC → sample space (y down), snapped to 1/256 sample.
+            let sx = (nx * 0.5 + 0.5) * sw as f32;
+            let sy = (0.5 - ny * 0.5) * sh as f32;
+            x[k] = libm::roundf(sx * ONE as f32) as i32;
+            y[k] = libm::roundf(sy * ONE as f32) as i32;
+        }
+        // Twice the signed area in y-down sample space. Screen y points
+        // down, so a triangle counter-clockwise in NDC (front-facing) has a
+        // negative area here.
+        let area = (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
+            - (y[1] as i64 - y[0] as i64) * (x[2] as i64 - x[0] as i64);
+        if area == 0 {
+            return;
+        }
+        let back = area > 0;
+        if back && params.cull_backface {
+            return;
+        }
+        // Rasterization wants positive area: swap two vertices of front faces.
+        let swapped = !back;
+        let order = if swapped { [0usize, 2, 1] } else { [0, 1, 2] };
+        let xs = order.map(|k| x[k]);
+        let ys = order.map(|k| y[k]);
+        let zs = order.map(|k| z[k]);
+        // Depth plane through the three snapped vertices (in f64, stored f32).
+        let p = |k: usize| (xs[k] as f64 / ONE as f64, ys[k] as f64 / ONE as f64, zs[k] as f64);
+        let (p0, p1, p2) = (p(0), p(1), p(2));
+        let (ux, uy, uz) = (p1.0 - p0.0, p1.1 - p0.1, p1.2 - p0.2);
+        let (vx, vy, vz) = (p2.0 - p0.0, p2.1 - p0.1, p2.2 - p0.2);
+        let det = ux * vy - uy * vx;
+        let dzdx = (uz * vy - vz * uy) / det;
+        let dzdy = (vz * ux - uz * vx) / det;
+        let c = p0.2 - dzdx * p0.0 - dzdy * p0.1;
+        self.xs.push(xs);
+        self.ys.push(ys);
+        self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
+        self.inv_w.push(order.map(|k| iw[k]));
+        self.source.push(source | if back { BACK_FACING } else { 0 });
+        if clipped {
+            self.clip_ref.push(self.clip_bary.len() as u32);
+            self.clip_bary.push(order.map(|k| v[k].b));
+        } else if swapped {
+            self.clip_ref.push(SWAPPED);
+        } else {
+            self.clip_ref.push(IDENTITY);
+        }
+    }
+
+    /// Bin sub-triangles by bounding box into tiles, in submission order.
+    fn bin(&mut self, frame: FrameSize) {
+        let (tx, ty) = (frame.tiles_x() as usize, frame.tiles_y() as usize);
+        let tile = (TILE * frame.factor) as i64 * ONE;
+        let (sw, sh) = frame.samples();
+        let range = |lo: i32, hi: i32, n: usize, max: u32| {
+            let lo = (lo as i64).max(0);
+            let hi = (hi as i64).min(max as i64 * ONE - 1);
+            if hi < lo {
+                return None;
+            }
+            Some(((lo / tile) as usize, ((hi / tile) as usize).min(n - 1)))
+        };
+        let mut rects = Vec::with_capacity(self.xs.len());
+        let mut count = vec![0u32; tx * ty + 1];
+        for i in 0..self.xs.len() {
+            let (x, y) = (self.xs[i], self.ys[i]);
+            let r = range(*x.iter().min().unwrap_or(&0), *x.iter().max().unwrap_or(&0), tx, sw)
+                .zip(range(*y.iter().min().unwrap_or(&0), *y.iter().max().unwrap_or(&0), ty, sh));
+            if let Some(((x0, x1), (y0, y1))) = r {
+                for j in y0..=y1 {
+                    for k in x0..=x1 {
+                        count[j * tx + k + 1] += 1;
+                    }
+                }
+            }
+            rects.push(r);
+        }
+        for t in 0..tx * ty {
+            count[t + 1] += count[t];
+        }
+        let mut fill = count.clone();
+        self.bins = vec![0; count[tx * ty] as usize];
+        for (i, r) in rects.into_iter().enumerate() {
+            if let Some(((x0, x1), (y0, y1))) = r {
+                for j in y0..=y1 {
+                    for k in x0..=x1 {
+                        let t = j * tx + k;
+                        self.bins[fill[t] as usize] = i as u32;
+                        fill[t] += 1;
+                    }
+                }
+            }
+        }
+        self.bin_start = count;
+    }
+
+    /// The sub-triangles binned into tile `t`.
+    pub fn bin_of(&self, t: usize) -> &[u32] {
+        &self.bins[self.bin_start[t] as usize..self.bin_start[t + 1] as usize]
+    }
+
+    /// Whether tile `t` has no geometry at all.
+    pub fn tile_is_empty(&self, t: usize) -> bool {
+        self.bin_start[t] == self.bin_start[t + 1]
+    }
+
+    /// Perspective-correct barycentric coordinates of sample-space point
+    /// (`sx`, `sy`) (a sample centre) in the *original* triangle of sub-triangle `i`.
+    #[inline]
+    pub fn barycentric(&self, i: usize, sx: i64, sy: i64) -> [f32; 3] {
+        let (x, y) = (self.xs[i], self.ys[i]);
+        let e = |a: usize, b: usize| {
+            let (ax, ay) = (x[a] as i64, y[a] as i64);
+            let (dx, dy) = (x[b] as i64 - ax, y[b] as i64 - ay);
+            (dx * (sy - ay) - dy * (sx - ax)) as f32
+        };
+        // λ_k is proportional to the edge function of the opposite edge;
+        // dividing by w_k makes it perspective-correct.
+        let iw = self.inv_w[i];
+        let q = [e(1, 2) * iw[0], e(2, 0) * iw[1], e(0, 1) * iw[2]];
+        let s = q[0] + q[1] + q[2];
+        let inv = if s != 0.0 { 1.0 / s } else { 0.0 };
+        let l = [q[0] * inv, q[1] * inv, q[2] * inv];
+        match self.clip_ref[i] {
+            IDENTITY => l,
+            SWAPPED => [l[0], l[2], l[1]],
+            r => {
+                let b = &self.clip_bary[r as usize];
+                [
+                    l[0] * b[0][0] + l[1] * b[1][0] + l[2] * b[2][0],
+                    l[0] * b[0][1] + l[1] * b[1][1] + l[2] * b[2][1],
+                    l[0] * b[0][2] + l[1] * b[1][2] + l[2] * b[2][2],
+                ]
+            }
+        }
+    }
+}
+
+/// One Sutherland–Hodgman step: keep the part of `src` where `dist ≥ 0`.
+fn clip_polygon(src: &[ClipVert], dst: &mut Vec<ClipVert>, dist: fn(Vec4) -> f32) {
+    dst.clear();
+    for i in 0..src.len() {
+        let a = src[i];
+        let b = src[(i + 1) % src.len()];
+        let (da, db) = (dist(a.p), dist(b.p));
+        if da >= 0.0 {
+            dst.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            let t = da / (da - db);
+            let lerp = |u: f32, v: f32| u + (v - u) * t;
+            dst.push(ClipVert {
+                p: a.p + (b.p - a.p) * t,
+                b: [lerp(a.b[0], b.b[0]), lerp(a.b[1], b.b[1]), lerp(a.b[2], b.b[2])],
+            });
+        }
+    }
+}
+
+/// The planes the raster pass creates.
+#[derive(Clone, Copy, Debug)]
+pub struct RasterOutputs {
+    pub tri: PlaneId,
+    pub depth: PlaneId,
+}
+
+/// Declare the raster pass over `setup`.
+pub fn add(graph: &mut Graph, setup: Arc<Setup>) -> RasterOutputs {
+    let mut pass = graph.pass("raster");
+    let tri = pass.write("tri", Format::U32, 1, Scope::Tile);
+    let depth = pass.write("depth", Format::F32, 1, Scope::Tile);
+    pass.run(move |ctx| {
+        let (tw, th) = ctx.tile.sample_size();
+        let (ox, oy) = ctx.tile.sample_origin();
+        let [ids, depths] = &mut ctx.outputs[..] else { crate::bail!("raster: expected two outputs") };
+        rasterize_tile(&setup, ctx.tile.index, (ox, oy, tw, th), ids.u32_mut(0), depths.f32_mut(0));
+        Ok(())
+    });
+    RasterOutputs { tri, depth }
+}
+
+/// Rasterize the sub-triangles binned into one tile.
+/// `rect` = (x, y, w, h) of the tile in samples; planes are `w` samples wide.
+pub fn rasterize_tile(setup: &Setup, tile: usize, rect: (u32, u32, u32, u32), ids: &mut [u32], depths: &mut [f32]) {
+    let (ox, oy, tw, th) = rect;
+    let n = (tw * th) as usize;
+    ids[..n].fill(NONE);
+    depths[..n].fill(f32::INFINITY);
+    let stride = tw as usize;
+    // Sample centres of the tile's corners, in fixed point.
+    let half = ONE / 2;
+    let x_lo = ox as i64 * ONE + half;
+    let y_lo = oy as i64 * ONE + half;
+    for &i in setup.bin_of(tile) {
+        let i = i as usize;
+        let (x, y) = (setup.xs[i], setup.ys[i]);
+        // Bounding box in tile-local samples.
+        let bx0 = ((*x.iter().min().unwrap_or(&0) as i64 - half + ONE - 1) >> SUBPIXEL_BITS) - ox as i64;
+        let bx1 = ((*x.iter().max().unwrap_or(&0) as i64 - half) >> SUBPIXEL_BITS) - ox as i64;
+        let by0 = ((*y.iter().min().unwrap_or(&0) as i64 - half + ONE - 1) >> SUBPIXEL_BITS) - oy as i64;
+        let by1 = ((*y.iter().max().unwrap_or(&0) as i64 - half) >> SUBPIXEL_BITS) - oy as i64;
+        let (bx0, by0) = (bx0.max(0), by0.max(0));
+        let (bx1, by1) = (bx1.min(tw as i64 - 1), by1.min(th as i64 - 1));
+        if bx0 > bx1 || by0 > by1 {
+            continue;
+        }
+        // Edge k runs from vertex k to vertex k+1; E_k(p) = d × (p − v_k).
+        let mut a = [0i64; 3]; // ∂E/∂x per sample
+        let mut b = [0i64; 3]; // ∂E/∂y per sample
+        let mut e_row = [0i64; 3]; // E at (bx0, by0)
+        let px = x_lo + bx0 * ONE;
+        let py = y_lo + by0 * ONE;
+        for k in 0..3 {
+            let (vx, vy) = (x[k] as i64, y[k] as i64);
+            let (dx, dy) = (x[(k + 1) % 3] as i64 - vx, y[(k + 1) % 3] as i64 - vy);
+            // Top-left rule: top (dy = 0, dx > 0) and left (dy < 0) edges own
+            // the samples on them; the others don't (bias −1).
+            let top_left = (dy == 0 && dx > 0) || dy < 0;
+            let bias = if top_left { 0 } else { -1 };
+            a[k] = -dy * ONE;
+            b[k] = dx * ONE;
+            e_row[k] = dx * (py - vy) - dy * (px - vx) + bias;
+        }
+        let [dzdx, dzdy, dz0] = setup.depth[i];
+        let z_row0 = dzdx * ((ox as i64 + bx0) as f32 + 0.5) + dzdy * ((oy as i64 + by0) as f32 + 0.5) + dz0;
+        let w = (bx1 - bx0 + 1) as usize;
+        // A sub-triangle covering the whole box needs no edge tests: E is
+        // linear, so non-negative at the four corners means inside everywhere.
+        let corner = |k: usize, cx: i64, cy: i64| e_row[k] + a[k] * cx + b[k] * cy;
+        let (cw, ch) = (bx1 - bx0, by1 - by0);
+        let full = (0..3).all(|k| {
+            corner(k, 0, 0) >= 0 && corner(k, cw, 0) >= 0 && corner(k, 0, ch) >= 0 && corner(k, cw, ch) >= 0
+        });
+        let id = i as u32;
+        for row in 0..=(by1 - by0) as usize {
+            let y = by0 as usize + row;
+            let base = y * stride + bx0 as usize;
+            let z0 = z_row0 + dzdy * row as f32;
+            let ids_row = &mut ids[base..base + w];
+            let dep_row = &mut depths[base..base + w];
+            if full {
+                for c in 0..w {
+                    let z = z0 + dzdx * c as f32;
+                    if z < dep_row[c] {
+                        dep_row[c] = z;
+                        ids_row[c] = id;
+                    }
+                }
+            } else {
+                let r = row as i64;
+                let (mut e0, mut e1, mut e2) = (e_row[0] + b[0] * r, e_row[1] + b[1] * r, e_row[2] + b[2] * r);
+                for c in 0..w {
+                    if (e0 | e1 | e2) >= 0 {
+                        let z = z0 + dzdx * c as f32;
+                        if z < dep_row[c] {
+                            dep_row[c] = z;
+                            ids_row[c] = id;
+                        }
+                    }
+                    e0 += a[0];
+                    e1 += a[1];
+                    e2 += a[2];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::MeshBuilder;
+
+    /// Two triangles sharing a diagonal, in NDC-sized local coordinates,
+    /// with an identity view-projection.
+    fn quad(offset: [f64; 2]) -> Mesh {
+        let mut b = MeshBuilder::default();
+        let o = offset;
+        b.positions = vec![
+            [-0.7 + o[0], -0.6 + o[1], 0.5],
+            [0.8 + o[0], -0.7 + o[1], 0.5],
+            [0.6 + o[0], 0.9 + o[1], 0.5],
+            [-0.9 + o[0], 0.7 + o[1], 0.5],
+        ];
+        b.indices = vec![[0, 1, 2], [0, 2, 3]];
+        let mut m = b.finish();
+        m.origin = [0.0; 3];
+        // Undo the recentring so positions are the NDC ones above.
+        let c = [0.5 * (-0.9 + 0.8) + o[0], 0.5 * (-0.7 + 0.9) + o[1]];
+        for p in &mut m.positions {
+            p[0] += c[0] as f32;
+            p[1] += c[1] as f32;
+        }
+        m
+    }
+
+    fn raster(mesh: &Mesh, frame: FrameSize, cull: bool) -> (Setup, Vec<u32>) {
+        let setup = Setup::new(mesh, Mat4::IDENTITY, frame, RasterParams { cull_backface: cull });
+        let (sw, sh) = frame.samples();
+        let mut img = vec![NONE; (sw * sh) as usize];
+        for ty in 0..frame.tiles_y() {
+            for tx in 0..frame.tiles_x() {
+                let t = frame.tile(tx, ty);
+                let (w, h) = t.sample_size();
+                let (x0, y0) = t.sample_origin();
+                let mut ids = vec![0; (w * h) as usize];
+                let mut dep = vec![0.0; (w * h) as usize];
+                rasterize_tile(&setup, t.index, (x0, y0, w, h), &mut ids, &mut dep);
+                for y in 0..h {
+                    for x in 0..w {
+                        img[((y0 + y) * sw + x0 + x) as usize] = ids[(y * w + x) as usize];
+                    }
+                }
+            }
+        }
+        (setup, img)
+    }
+
+    #[test]
+    fn shared_edges_have_no_cracks_and_no_double_coverage() {
+        // Brute force: every sample centre inside the quad (by exact
+        // point-in-polygon on the snapped vertices) is covered exactly once;
+        // the visibility buffer can hold only one id, so check coverage of
+        // each triangle separately against the union.
+        for (k, off) in [[0.0, 0.0], [0.0013, 0.0007], [0.31, -0.17]].iter().enumerate() {
+            let frame = FrameSize { width: 97 + k as u32, height: 83, factor: 1 };
+            let mesh = quad(*off);
+            let (setup, both) = raster(&mesh, frame, true);
+            let mut once = vec![0u8; both.len()];
+            for keep in 0..2 {
+                let mut m = mesh.clone();
+                m.indices = vec![mesh.indices[keep]];
+                let (_, img) = raster(&m, frame, true);
+                for (i, v) in img.iter().enumerate() {
+                    if *v != NONE {
+                        once[i] += 1;
+                    }
+                }
+            }
+            assert!(once.iter().all(|&c| c <= 1), "a sample covered twice");
+            for (i, v) in both.iter().enumerate() {
+                assert_eq!(*v != NONE, once[i] == 1, "sample {i}");
+            }
+            assert!(setup.xs.len() == 2);
+            assert!(once.iter().filter(|&&c| c == 1).count() > 3000);
+        }
+    }
+
+    #[test]
+    fn back_faces_are_culled_only_when_asked() {
+        let mut mesh = quad([0.0, 0.0]);
+        mesh.indices = vec![[0, 2, 1]];
+        let frame = FrameSize { width: 32, height: 32, factor: 1 };
+        let (_, culled) = raster(&mesh, frame, true);
+        assert!(culled.iter().all(|&v| v == NONE));
+        let (setup, kept) = raster(&mesh, frame, false);
+        assert!(kept.iter().any(|&v| v != NONE));
+        assert_eq!(setup.source[0] & BACK_FACING, BACK_FACING);
+    }
+
+    #[test]
+    fn near_plane_crossing_triangles_are_clipped_not_dropped() {
+        let mut b = MeshBuilder::default();
+        b.positions = vec![[-0.5, -0.5, 0.5], [0.5, -0.5, 0.5], [0.0, 0.5, -0.5]];
+        b.indices = vec![[0, 1, 2]];
+        let mut m = b.finish();
+        m.positions = vec![[-0.5, -0.5, 0.5], [0.5, -0.5, 0.5], [0.0, 0.5, -0.5]];
+        let frame = FrameSize { width: 40, height: 40, factor: 1 };
+        let (setup, img) = raster(&m, frame, true);
+        assert!(setup.clip_ref[0] < SWAPPED);
+        // The part with z ≥ 0 is the lower half: covered; the upper part is not.
+        let covered = |x: u32, y: u32| img[(y * 40 + x) as usize] != NONE;
+        assert!(covered(20, 27));
+        assert!(!covered(20, 13));
+        // Barycentrics at a covered sample lie in the original triangle.
+        let i = img[(27 * 40 + 20) as usize] as usize;
+        let b = setup.barycentric(i, 20 * ONE + ONE / 2, 27 * ONE + ONE / 2);
+        assert!(b.iter().all(|v| *v >= -1e-4) && (b.iter().sum::<f32>() - 1.0).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,254 @@
+//! shade: Blinn-Phong lighting of each visible sample, once (deferred on the visibility buffer).
+//!
+//! Reads `raster.tri`. Writes `shade.color` (tile, f32 ×4: premultiplied
+//! r, g, b, a in the lighting space — linear when `gamma_correction` is on).
+//! Never culled in a PNG render. Normals are interpolated per sample from
+//! the corner normals (smooth) or taken per face (flat); nothing is stored
+//! per sample but the triangle id, so flat shading allocates no normal plane.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use super::raster::{Setup, BACK_FACING, NONE};
+use crate::geometry::normals::CornerNormals;
+use crate::graph::{Format, Graph, PlaneId, Scope};
+
+/// Lighting parameters, in the lighting space (colours already linear when
+/// `gamma_correction` is on).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadeParams {
+    pub base: [f32; 3],
+    /// Unit vector towards the light.
+    pub light: [f32; 3],
+    pub ambient: f32,
+    /// Hemisphere ambient colours (sky, ground), or flat white ambient.
+    pub hemisphere: Option<([f32; 3], [f32; 3])>,
+    pub up: [f32; 3],
+    pub specular: f32,
+    pub shininess: f32,
+    /// Parallel projection: the unit vector towards the viewer; `None` for perspective.
+    pub view_dir: Option<[f32; 3]>,
+    /// Eye position in the mesh's local frame (perspective).
+    pub eye: [f32; 3],
+}
+
+/// The per-triangle and per-vertex attributes the shader interpolates.
+#[derive(Debug, Default)]
+pub struct Surface {
+    pub positions: Vec<[f32; 3]>,
+    pub indices: Vec<[u32; 3]>,
+    pub face_normals: Vec<Vec3>,
+    /// Smooth shading: the corner normals; `None` for flat shading.
+    pub smooth: Option<CornerNormals>,
+    /// Per-face base colours in the lighting space.
+    pub face_colors: Option<Vec<[f32; 3]>>,
+    /// Per-vertex base colours in the lighting space.
+    pub vertex_colors: Option<Vec<[f32; 3]>>,
+}
+
+/// `x^n` for the specular lobe: repeated squaring when `n` is a small
+/// integer (the default 32 costs 5 multiplies instead of a `powf`).
+#[inline]
+fn spec_pow(x: f32, n: f32) -> f32 {
+    if n == libm::floorf(n) && (1.0..=1024.0).contains(&n) {
+        let mut e = n as u32;
+        let (mut base, mut acc) = (x, 1.0f32);
+        while e > 0 {
+            if e & 1 == 1 {
+                acc *= base;
+            }
+            base *= base;
+            e >>= 1;
+        }
+        acc
+    } else {
+        libm::powf(x, n)
+    }
+}
+
+impl ShadeParams {
+    /// The lit colour of a surface point with unit normal `n` seen from unit direction `v`.
+    #[inline]
+    pub fn light(&self, base: [f32; 3], n: Vec3, v: Vec3) -> [f32; 3] {
+        let l = Vec3::from_array(self.light);
+        let ndl = n.dot(l);
+        let diffuse = ndl.max(0.0);
+        let direct = 1.0 - self.ambient;
+        let amb = match self.hemisphere {
+            None => [self.ambient; 3],
+            Some((sky, ground)) => {
+                let t = 0.5 + 0.5 * n.dot(Vec3::from_array(self.up));
+                let mut a = [0.0; 3];
+                for k in 0..3 {
+                    a[k] = self.ambient * (ground[k] + (sky[k] - ground[k]) * t);
+                }
+                a
+            }
+        };
+        let spec = if ndl > 0.0 && self.specular > 0.0 {
+            let h = (l + v).normalize_or_zero();
+            self.specular * spec_pow(n.dot(h).max(0.0), self.shininess)
+        } else {
+            0.0
+        };
+        let mut out = [0.0; 3];
+        for k in 0..3 {
+            out[k] = base[k] * (amb[k] + direct * diffuse) + spec;
+        }
+        out
+    }
+}
+
+/// Declare the shade pass: lights the samples of `tri`.
+pub fn add(graph: &mut Graph, tri: PlaneId, setup: Arc<Setup>, surface: Arc<Surface>, params: ShadeParams) -> PlaneId {
+    let mut pass = graph.pass("shade");
+    pass.read(tri);
+    let color = pass.write("color", Format::F32, 4, Scope::Tile);
+    pass.run(move |ctx| {
+        let (tw, th) = ctx.tile.sample_size();
+        let (ox, oy) = ctx.tile.sample_origin();
+        let ids = ctx.inputs[0].u32(0);
+        let mut out = ctx.outputs[0].f32_channels_mut();
+        let [r, g, b, a] = &mut out[..] else { crate::bail!("shade: expected 4 channels") };
+        shade_tile(&setup, &surface, &params, (ox, oy, tw, th), ids, [r, g, b, a]);
+        Ok(())
+    });
+    color
+}
+
+/// Shade one tile of samples (`rect` = x, y, w, h in samples).
+pub fn shade_tile(
+    setup: &Setup,
+    surface: &Surface,
+    params: &ShadeParams,
+    rect: (u32, u32, u32, u32),
+    ids: &[u32],
+    out: [&mut &mut [f32]; 4],
+) {
+    let (ox, oy, tw, th) = rect;
+    let [r, g, b, a] = out;
+    let one = 256i64;
+    // The lit colour is constant over a triangle when nothing varies across
+    // it (flat normal, no vertex colours, parallel view): cache it per id.
+    let constant = surface.smooth.is_none() && surface.vertex_colors.is_none() && params.view_dir.is_some();
+    let mut cached: (u32, [f32; 3]) = (NONE, [0.0; 3]);
+    for y in 0..th {
+        for x in 0..tw {
+            let i = (y * tw + x) as usize;
+            let id = ids[i];
+            if id == NONE {
+                r[i] = 0.0;
+                g[i] = 0.0;
+                b[i] = 0.0;
+                a[i] = 0.0;
+                continue;
+            }
+            let c = if constant && cached.0 == id {
+                cached.1
+            } else {
+                let sub = id as usize;
+                let src = setup.source[sub];
+                let t = (src & !BACK_FACING) as usize;
+                let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
+                let bc = setup.barycentric(sub, ((ox + x) as i64) * one + one / 2, ((oy + y) as i64) * one + one / 2);
+                let tri = surface.indices[t];
+                let n = match &surface.smooth {
+                    Some(cn) => {
+                        let c = cn.corners[t];
+                        let mut n = Vec3::ZERO;
+                        for k in 0..3 {
+                            n += Vec3::from_array(cn.normals[c[k] as usize]) * bc[k];
+                        }
+                        n.normalize_or_zero()
+                    }
+                    None => surface.face_normals[t],
+                } * sign;
+                let base = match (&surface.vertex_colors, &surface.face_colors) {
+                    (Some(vc), _) => {
+                        let mut c = [0.0; 3];
+                        for k in 0..3 {
+                            let v = vc[tri[k] as usize];
+                            for j in 0..3 {
+                                c[j] += v[j] * bc[k];
+                            }
+                        }
+                        c
+                    }
+                    (None, Some(fc)) => fc[t],
+                    (None, None) => params.base,
+                };
+                let v = match params.view_dir {
+                    Some(v) => Vec3::from_array(v),
+                    None => {
+                        let mut p = Vec3::ZERO;
+                        for k in 0..3 {
+                            p += Vec3::from_array(surface.positions[tri[k] as usize]) * bc[k];
+                        }
+                        (Vec3::from_array(params.eye) - p).normalize_or_zero()
+                    }
+                };
+                let lit = params.light(base, n, v);
+                cached = (id, lit);
+                lit
+            };
+            r[i] = c[0];
+            g[i] = c[1];
+            b[i] = c[2];
+            a[i] = 1.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> ShadeParams {
+        ShadeParams {
+            base: [0.5, 0.25, 1.0],
+            light: [0.0, 0.0, 1.0],
+            ambient: 0.2,
+            hemisphere: None,
+            up: [0.0, 0.0, 1.0],
+            specular: 0.5,
+            shininess: 8.0,
+            view_dir: Some([0.0, 0.0, 1.0]),
+            eye: [0.0; 3],
+        }
+    }
+
+    #[test]
+    fn blinn_phong_matches_the_closed_form() {
+        let p = params();
+        // Normal at 60° from the light, viewer along the light.
+        let n = Vec3::new(libm::sinf(1.0472), 0.0, libm::cosf(1.0472));
+        let v = Vec3::Z;
+        let c = p.light(p.base, n, v);
+        let ndl = n.z;
+        let ndh = n.dot(Vec3::Z);
+        for k in 0..3 {
+            let want = p.base[k] * (0.2 + 0.8 * ndl) + 0.5 * ndh.powf(8.0);
+            assert!((c[k] - want).abs() < 1e-5, "{k}: {} vs {want}", c[k]);
+        }
+    }
+
+    #[test]
+    fn unlit_side_gets_ambient_only() {
+        let p = params();
+        let c = p.light(p.base, -Vec3::Z, Vec3::Z);
+        for k in 0..3 {
+            assert!((c[k] - p.base[k] * 0.2).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn integer_powers_agree_with_powf() {
+        for &n in &[1.0f32, 2.0, 5.0, 32.0, 100.0] {
+            for i in 0..=20 {
+                let x = i as f32 / 20.0;
+                assert!((spec_pow(x, n) - x.powf(n)).abs() < 1e-5);
+            }
+        }
+    }
+}
