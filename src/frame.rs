@@ -73,6 +73,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         shininess: config.shininess,
         view_dir: (!camera.perspective).then(|| camera.to_eye(camera.target).as_vec3().to_array()),
         eye: camera.eye.as_vec3().to_array(),
+        fresnel: (config.fresnel.intensity, config.fresnel.power),
     };
 
     let mut graph = Graph::new(frame);

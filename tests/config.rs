@@ -1015,7 +1015,6 @@ fn unsupported_options_are_refused_when_set() {
         ("mode", json!("x-ray")),
         ("xray_opacity", json!(0.3)),
         ("wireframe", json!({"width": 0.3})),
-        ("fresnel", json!(0.6)),
         ("sss", json!(true)),
         ("lights", json!([{"vector": [0, 1, 0]}])),
         ("tone_mapping", json!("aces")),

@@ -13,7 +13,6 @@ pub const UNSUPPORTED: &[&str] = &[
     "mode",
     "xray_opacity",
     "wireframe",
-    "fresnel",
     "sss",
     "lights",
     "tone_mapping",

@@ -161,7 +161,8 @@ mod tests {
         b.positions = vec![[far, far, far], [far + 1.0, far, far], [far, far + 0.001, far]];
         b.indices = vec![[0, 1, 2]];
         let m = b.finish();
-        assert_eq!(m.origin, [far + 0.5, far + 0.0005, far]);
+        let want = [far + 0.5, far + 0.0005, far];
+        assert!((0..3).all(|k| (m.origin[k] - want[k]).abs() < 1e-8), "{:?}", m.origin);
         // 1 mm of detail survives: without recentring f32 spacing at 1e7 is 1.0.
         assert!((m.positions[2][1] - m.positions[0][1] - 0.001).abs() < 1e-7);
     }

@@ -31,6 +31,8 @@ pub struct ShadeParams {
     pub view_dir: Option<[f32; 3]>,
     /// Eye position in the mesh's local frame (perspective).
     pub eye: [f32; 3],
+    /// Fresnel rim: intensity·(1 − n·v)^power added to every channel.
+    pub fresnel: (f32, f32),
 }
 
 /// The per-triangle and per-vertex attributes the shader interpolates.
@@ -47,10 +49,10 @@ pub struct Surface {
     pub vertex_colors: Option<Vec<[f32; 3]>>,
 }
 
-/// `x^n` for the specular lobe: repeated squaring when `n` is a small
+/// `x^n` for the specular lobe and the rim: repeated squaring when `n` is a small
 /// integer (the default 32 costs 5 multiplies instead of a `powf`).
 #[inline]
-fn spec_pow(x: f32, n: f32) -> f32 {
+fn pow_any(x: f32, n: f32) -> f32 {
     if n == libm::floorf(n) && (1.0..=1024.0).contains(&n) {
         let mut e = n as u32;
         let (mut base, mut acc) = (x, 1.0f32);
@@ -88,13 +90,18 @@ impl ShadeParams {
         };
         let spec = if ndl > 0.0 && self.specular > 0.0 {
             let h = (l + v).normalize_or_zero();
-            self.specular * spec_pow(n.dot(h).max(0.0), self.shininess)
+            self.specular * pow_any(n.dot(h).max(0.0), self.shininess)
+        } else {
+            0.0
+        };
+        let rim = if self.fresnel.0 > 0.0 {
+            self.fresnel.0 * pow_any(1.0 - n.dot(v).clamp(0.0, 1.0), self.fresnel.1)
         } else {
             0.0
         };
         let mut out = [0.0; 3];
         for k in 0..3 {
-            out[k] = base[k] * (amb[k] + direct * diffuse) + spec;
+            out[k] = base[k] * (amb[k] + direct * diffuse) + spec + rim;
         }
         out
     }
@@ -215,6 +222,7 @@ mod tests {
             shininess: 8.0,
             view_dir: Some([0.0, 0.0, 1.0]),
             eye: [0.0; 3],
+            fresnel: (0.0, 5.0),
         }
     }
 
@@ -234,6 +242,22 @@ mod tests {
     }
 
     #[test]
+    fn fresnel_brightens_grazing_angles_only() {
+        let mut p = params();
+        p.fresnel = (0.3, 5.0);
+        let facing = p.light(p.base, Vec3::Z, Vec3::Z);
+        p.fresnel = (0.0, 5.0);
+        assert_eq!(facing, p.light(p.base, Vec3::Z, Vec3::Z));
+        p.fresnel = (0.3, 5.0);
+        let n = Vec3::new(libm::sinf(1.2), 0.0, libm::cosf(1.2));
+        let with = p.light(p.base, n, Vec3::Z);
+        p.fresnel = (0.0, 5.0);
+        let without = p.light(p.base, n, Vec3::Z);
+        let want = 0.3 * (1.0 - libm::cosf(1.2)).powf(5.0);
+        assert!((with[0] - without[0] - want).abs() < 1e-6);
+    }
+
+    #[test]
     fn unlit_side_gets_ambient_only() {
         let p = params();
         let c = p.light(p.base, -Vec3::Z, Vec3::Z);
@@ -247,7 +271,7 @@ mod tests {
         for &n in &[1.0f32, 2.0, 5.0, 32.0, 100.0] {
             for i in 0..=20 {
                 let x = i as f32 / 20.0;
-                assert!((spec_pow(x, n) - x.powf(n)).abs() < 1e-5);
+                assert!((pow_any(x, n) - x.powf(n)).abs() < 1e-5);
             }
         }
     }

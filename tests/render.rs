@@ -1,0 +1,92 @@
+//! End-to-end renders of the shared models: coverage, colours, alpha and determinism.
+
+use maquette::config::{Antialias, Config, Rgb};
+use maquette::io::{load, ModelFormat};
+use maquette::{render, Image};
+
+fn model(name: &str) -> maquette::geometry::Mesh {
+    let path = format!("{}/../shared/models/{name}", env!("CARGO_MANIFEST_DIR"));
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let format = ModelFormat::from_path(name).expect("known extension");
+    load(format, &bytes).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn image(mesh: &maquette::geometry::Mesh, config: &Config) -> Image {
+    render(mesh, config).expect("renders").into_image().expect("raster")
+}
+
+fn save(name: &str, img: &Image) {
+    let dir = format!("{}/target/review", env!("CARGO_MANIFEST_DIR"));
+    std::fs::create_dir_all(&dir).ok();
+    image::save_buffer(format!("{dir}/{name}.png"), &img.rgba, img.width, img.height, image::ColorType::Rgba8).ok();
+}
+
+fn px(img: &Image, x: u32, y: u32) -> [u8; 4] {
+    let o = ((y * img.width + x) * 4) as usize;
+    [img.rgba[o], img.rgba[o + 1], img.rgba[o + 2], img.rgba[o + 3]]
+}
+
+fn coverage(img: &Image, bg: [u8; 4]) -> f64 {
+    let n = img.rgba.chunks(4).filter(|p| *p != bg).count();
+    n as f64 / (img.width * img.height) as f64
+}
+
+#[test]
+fn default_bunny_fills_the_frame_and_keeps_the_background() {
+    let mut c = Config::default();
+    c.up = [0.0, 1.0, 0.0];
+    let img = image(&model("bunny.obj"), &c);
+    save("bunny_default", &img);
+    assert_eq!((img.width, img.height), (500, 500));
+    assert_eq!(px(&img, 0, 0), [0xf0, 0xf0, 0xf0, 255]);
+    let cov = coverage(&img, [0xf0, 0xf0, 0xf0, 255]);
+    assert!(cov > 0.2 && cov < 0.8, "coverage {cov}");
+}
+
+#[test]
+fn transparent_background_has_real_alpha() {
+    let mut c = Config::default();
+    c.background = None;
+    let img = image(&model("cube.stl"), &c);
+    save("cube_transparent", &img);
+    assert_eq!(px(&img, 0, 0)[3], 0);
+    assert_eq!(px(&img, 250, 250)[3], 255);
+}
+
+#[test]
+fn the_model_takes_its_colour() {
+    let mut c = Config::default();
+    c.color = Rgb::from_hex("#c0ffee").expect("hex");
+    c.antialias = Antialias::Off;
+    let img = image(&model("cube.stl"), &c);
+    let p = px(&img, 250, 250);
+    // Lit by a white light: the hue stays (green ≥ blue > red).
+    assert!(p[1] >= p[2] && p[2] > p[0], "{p:?}");
+}
+
+#[test]
+fn supersampling_is_deterministic_and_softens_edges() {
+    let mesh = model("cube.stl");
+    let mut c = Config::default();
+    c.antialias = Antialias::Off;
+    let hard = image(&mesh, &c);
+    c.antialias = Antialias::Supersample(4);
+    let soft = image(&mesh, &c);
+    assert_eq!(soft, image(&mesh, &c));
+    save("cube_ssaa4", &soft);
+    let distinct = |img: &Image| {
+        let mut v: Vec<[u8; 4]> = img.rgba.chunks(4).map(|p| [p[0], p[1], p[2], p[3]]).collect();
+        v.sort();
+        v.dedup();
+        v.len()
+    };
+    assert!(distinct(&soft) > distinct(&hard) * 4, "{} vs {}", distinct(&soft), distinct(&hard));
+}
+
+#[test]
+fn scratch_review_cube_without_culling() {
+    let mut c = Config::default();
+    c.cull_backface = false;
+    let img = image(&model("cube.stl"), &c);
+    save("cube_noculling", &img);
+}
