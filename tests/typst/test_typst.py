@@ -1,0 +1,351 @@
+"""The Typst package end to end: the reference's examples compiled with a real Typst, and their images checked."""
+
+import pathlib
+
+import pytest
+
+from harness import MODELS, REPO, hue, mean_luma, must_compile, must_fail, compile_doc
+
+CUBE = '#let cube = read("data/cube.stl", encoding: none)\n'
+TEAPOT = '#let teapot = read("data/teapot.obj")\n'
+BUNNY = '#let bunny = read("data/bunny.obj")\n'
+
+# The default background, #f0f0f0, as RGBA.
+GREY = (0xF0, 0xF0, 0xF0, 255)
+
+
+def near(a, b, tol):
+    return all(abs(x - y) <= tol for x, y in zip(a, b))
+
+
+def corners(png):
+    w, h = png.width - 1, png.height - 1
+    return [png.pixel(0, 0), png.pixel(w, 0), png.pixel(0, h), png.pixel(w, h)]
+
+
+# — The package itself —
+
+
+def test_package_folder_is_complete():
+    import tomllib
+
+    manifest = tomllib.loads((REPO / "typst" / "typst.toml").read_text())["package"]
+    assert manifest["name"] == "maquette"
+    assert manifest["version"] == "0.2.0"
+    assert manifest["entrypoint"] == "maquette.typ"
+    assert manifest["compiler"] == "0.14.2"
+    assert manifest["license"] == "MIT"
+    assert manifest["authors"] and manifest["description"]
+    wasm = (REPO / "typst" / "maquette.wasm").read_bytes()
+    assert wasm[:4] == b"\0asm", "typst/maquette.wasm is a wasm module"
+
+
+def test_quickstart_example_compiles(tmp_path):
+    # examples/quickstart.typ itself, as scripts/build.sh renders it.
+    import subprocess
+    import sys
+
+    out = tmp_path / "quickstart.png"
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "scripts/typst_compile.py"), str(REPO / "examples/quickstart.typ"),
+         "-o", str(out), "--ppi", "36"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert out.stat().st_size > 1000
+
+
+# — Quickstart and appearance —
+
+
+def test_quickstart_renders_the_cube(tmp_path):
+    png = must_compile(tmp_path, CUBE + "#render-stl(cube)")
+    assert (png.width, png.height) == (500, 500), "a 500×500 render at 1 px per pt"
+    assert all(near(c, GREY, 2) for c in corners(png)), f"background corners: {corners(png)}"
+    model = png.model_pixels(GREY)
+    assert len(model) > 0.05 * 500 * 500, f"only {len(model)} model pixels"
+    # Shaded with the default #4488cc: bluish.
+    assert 180 < hue(sorted(model)[len(model) // 2]) < 240
+
+
+def test_custom_color(tmp_path):
+    png = must_compile(tmp_path, CUBE + '#render-stl(cube, color: "#c0ffee", width: 60%)', page=FIXED_PAGE)
+    model = [p for p in png.model_pixels(WHITE) if max(p[:3]) - min(p[:3]) > 10]
+    assert model, "no coloured pixels"
+    hues = sorted(hue(p) for p in model)
+    median = hues[len(hues) // 2]
+    assert abs(median - hue((0xC0, 0xFF, 0xEE))) < 15, f"median hue {median:.0f}° is not #c0ffee's"
+
+
+def test_typst_color_values_become_hex(tmp_path):
+    png = must_compile(tmp_path, CUBE + '#render-stl(cube, color: rgb("#c0ffee"), width: 100, height: 100)')
+    model = [p for p in png.model_pixels(GREY) if max(p[:3]) - min(p[:3]) > 10]
+    assert model
+    hues = sorted(hue(p) for p in model)
+    assert abs(hues[len(hues) // 2] - hue((0xC0, 0xFF, 0xEE))) < 15
+
+
+def test_background_color(tmp_path):
+    png = must_compile(tmp_path, CUBE + '#render-stl(cube, center: (0.5, 0.5, 0.5), background: "#1a1a2e", width: 60%)',
+                       page=FIXED_PAGE)
+    # The image is 60% of a 10cm-wide page: its corner is the render's background.
+    assert near(png.pixel(2, 2), (0x1A, 0x1A, 0x2E, 255), 2), png.pixel(2, 2)
+
+
+@pytest.mark.parametrize("none_value", ["none", '"none"', '""'])
+def test_transparent_background(tmp_path, none_value):
+    png = must_compile(tmp_path, CUBE + f"#render-stl(cube, background: {none_value}, width: 200, height: 200)")
+    assert all(c[3] == 0 for c in corners(png)), f"corners are not transparent: {corners(png)}"
+    opaque = [p for p in png.pixels() if p[3] == 255]
+    assert len(opaque) > 0.05 * 200 * 200, "the model is opaque"
+
+
+# — Camera —
+
+
+def small(call_args: str) -> str:
+    """The call's options plus a small pixel size, to keep the suite quick."""
+    return call_args + ", width: 160, height: 160"
+
+
+def render(tmp_path, model_let: str, call: str):
+    return must_compile(tmp_path, model_let + call)
+
+
+def test_camera_position_changes_the_view(tmp_path):
+    a = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('camera: (0, 0, 10), up: (0, 1, 0)')})")
+    b = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0)')})")
+    assert a.rgba != b.rgba
+    assert a.model_pixels(GREY)
+
+
+def test_spherical_camera(tmp_path):
+    png = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0), azimuth: 30, elevation: -10, distance: 10')})")
+    assert png.model_pixels(GREY)
+
+
+def test_field_of_view(tmp_path):
+    narrow = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0), fov: 20')})")
+    wide = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0)')})")
+    assert narrow.rgba != wide.rgba
+    manual = render(tmp_path, TEAPOT,
+                    f"#render-obj(teapot, {small('up: (0, 1, 0), azimuth: 45, distance: 30, auto_fit: false, fov: 10')})")
+    assert manual.model_pixels(GREY)
+
+
+def test_zoom_and_pan(tmp_path):
+    base = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0)')})").bbox(GREY)
+    zoomed = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0), zoom: 1.45')})").bbox(GREY)
+    panned = render(tmp_path, TEAPOT, f"#render-obj(teapot, {small('up: (0, 1, 0), zoom: 1.45, pan: (-0.12, 0)')})").bbox(GREY)
+    height = lambda b: b[3] - b[1]
+    centre_x = lambda b: (b[0] + b[2]) / 2
+    assert height(zoomed) > 1.2 * height(base), f"zoom 1.45 does not enlarge: {base} → {zoomed}"
+    assert centre_x(panned) < centre_x(zoomed) - 5, f"pan (-0.12, 0) does not move left: {zoomed} → {panned}"
+
+
+LINEAR_PROJECTIONS = ["perspective", "orthographic", "isometric", "dimetric", "trimetric", "military", "cabinet", "cavalier"]
+
+
+def test_linear_projections_differ(tmp_path):
+    images = {}
+    for name in LINEAR_PROJECTIONS:
+        options = small(f'camera: (3, 2, 2), projection: "{name}"')
+        png = render(tmp_path, CUBE, f"#render-stl(cube, {options})")
+        assert png.model_pixels(GREY), name
+        images[name] = png.rgba
+    distinct = len(set(images.values()))
+    assert distinct == len(LINEAR_PROJECTIONS), f"only {distinct} distinct images for {LINEAR_PROJECTIONS}"
+
+
+# — Shading —
+
+
+def model_luma(tmp_path, options: str) -> float:
+    png = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25, ' + options)})")
+    return mean_luma(png.model_pixels(GREY))
+
+
+def test_ambient_brightens(tmp_path):
+    low, high = model_luma(tmp_path, "ambient: 0.05"), model_luma(tmp_path, "ambient: 0.6")
+    assert high > low + 10, f"ambient 0.6 ({high:.0f}) is not brighter than 0.05 ({low:.0f})"
+
+
+def test_hemisphere_ambient(tmp_path):
+    flat = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25, specular: 0.3, ambient: 0.3')})")
+    hemi = render(tmp_path, BUNNY, "#render-obj(bunny, " + small(
+        'up: (0, 1, 0), azimuth: 180, distance: 0.25, specular: 0.3, ambient: (intensity: 0.4, sky: "#8899cc", ground: "#443322")') + ")")
+    assert flat.rgba != hemi.rgba
+
+
+def test_smooth_and_flat_shading_differ(tmp_path):
+    smooth = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25')})")
+    flat = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25, smooth: false')})")
+    assert smooth.rgba != flat.rgba
+
+
+def test_specular_highlights(tmp_path):
+    def brightest(options):
+        png = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25, ' + options)})")
+        return max(max(p[:3]) for p in png.model_pixels(GREY))
+
+    assert brightest("specular: 0.6, shininess: 32") > brightest("specular: 0")
+
+
+def test_gamma_correction_changes_the_image(tmp_path):
+    on = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25')})")
+    off = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25, gamma_correction: false')})")
+    assert on.rgba != off.rgba
+
+
+def test_options_as_a_positional_dictionary(tmp_path):
+    # `render-obj(bunny, (up: ..., ...))` as in the reference's shading section.
+    named = render(tmp_path, BUNNY, "#render-obj(bunny, up: (0, 1, 0), specular: 0.4, width: 120, height: 120)")
+    positional = render(tmp_path, BUNNY, "#render-obj(bunny, (up: (0, 1, 0), specular: 0.4, width: 120, height: 120))")
+    assert named.rgba == positional.rgba
+
+
+def test_inline_show_rule(tmp_path):
+    body = '''#show raw.where(lang: "obj"): it => render-obj(bytes(it.text), width: 150, height: 150)
+```obj
+v 0.0 1.0 0.0
+v -0.5 0.0 -0.5
+v 0.5 0.0 -0.5
+v 0.5 0.0 0.5
+v -0.5 0.0 0.5
+f 1 3 2
+f 1 4 3
+f 1 5 4
+f 1 2 5
+f 2 3 4 5
+```
+'''
+    png = must_compile(tmp_path, body)
+    assert (png.width, png.height) == (150, 150)
+    assert png.model_pixels(GREY)
+
+
+def test_ply_and_colored_stl(tmp_path):
+    rubi = render(tmp_path, '#let rubi = read("data/rubi_blender.ply", encoding: none)\n',
+                  f"#render-ply(rubi, {small('azimuth: 45, elevation: 25, distance: 8.7')})")
+    hues = {round(hue(p) / 30) for p in rubi.model_pixels(GREY) if max(p[:3]) - min(p[:3]) > 60}
+    assert len(hues) >= 3, f"the Rubik's cube's vertex colours are missing: hue buckets {hues}"
+    options = small('projection: "isometric"')
+    colored = render(tmp_path, '#let colored = read("data/colored_cube.stl", encoding: none)\n',
+                     f"#render-stl(colored, {options})")
+    assert colored.model_pixels(GREY)
+
+
+# — Document size versus pixel size —
+
+WHITE = (255, 255, 255, 255)
+FIXED_PAGE = '#set page(width: 10cm, height: auto, margin: 0pt, fill: white)\n'
+
+
+def test_integer_width_is_pixels(tmp_path):
+    png = must_compile(tmp_path, CUBE + "#render-stl(cube, width: 200, height: 100)")
+    assert (png.width, png.height) == (200, 100)
+
+
+def test_length_width_is_document_size(tmp_path):
+    png = must_compile(tmp_path, CUBE + "#render-stl(cube, width: 5cm)")
+    # 5cm at 72 ppi is 141.7 px; the render stays square.
+    assert abs(png.width - 142) <= 1 and abs(png.height - 142) <= 1, (png.width, png.height)
+
+
+def test_ratio_width_is_document_size(tmp_path):
+    png = must_compile(tmp_path, CUBE + "#render-stl(cube, width: 60%)", page=FIXED_PAGE)
+    bbox = png.bbox(WHITE)
+    assert abs((bbox[2] - bbox[0] + 1) - 0.6 * 283.5) <= 2, f"the image is not 60% of 10cm: {bbox}"
+
+
+def test_two_lengths_keep_the_box_aspect(tmp_path):
+    png = must_compile(tmp_path, CUBE + "#render-stl(cube, width: 6cm, height: 3cm)")
+    assert abs(png.width - 170) <= 1 and abs(png.height - 85) <= 1, (png.width, png.height)
+    # The render was 500×250, so the box is filled with the render's background.
+    assert all(near(c, GREY, 2) for c in corners(png)), corners(png)
+
+
+# — Model info —
+
+
+def test_get_stl_info_of_the_unit_cube(tmp_path):
+    body = CUBE + '''#let info = get-stl-info(cube)
+#let close(a, b) = calc.abs(a - b) < 1e-6
+#assert.eq(info.triangles, 12)
+#assert.eq(info.vertices, 8)
+#for (key, want) in (bbox_min: (0, 0, 0), bbox_max: (1, 1, 1), bbox_center: (0.5, 0.5, 0.5),
+  size: (1, 1, 1), centroid: (0.5, 0.5, 0.5), center: (0.5, 0.5, 0.5)) {
+  assert(info.at(key).zip(want).all(((a, b)) => close(a, b)), message: key + ": " + repr(info.at(key)))
+}
+#assert(close(info.surface_area, 6), message: repr(info.surface_area))
+#assert(close(info.volume, 1), message: repr(info.volume))
+#assert(close(info.bbox_radius, calc.sqrt(3) / 2), message: repr(info.bbox_radius))
+#assert.eq(info.projection, "perspective")
+#assert(close(info.fov, 45))
+#assert.eq(info.camera.len(), 3)
+#text(str(info.triangles))
+'''
+    must_compile(tmp_path, body)
+
+
+def test_get_obj_info_keys_and_bunny_counts(tmp_path):
+    body = BUNNY + '''#let info = get-obj-info(bunny)
+#assert.eq(info.triangles, 4968)
+#assert(info.vertices > 2000)
+#let keys = ("triangles", "vertices", "bbox_min", "bbox_max", "bbox_center", "bbox_radius", "size",
+  "surface_area", "volume", "centroid", "camera", "center", "projection", "fov")
+#for key in keys { assert(key in info, message: "missing " + key) }
+#grid(columns: 2, ..for (key, val) in info.pairs() { (strong(key), repr(val)) })
+'''
+    must_compile(tmp_path, body)
+
+
+def test_get_ply_info_with_options(tmp_path):
+    body = '''#let rubi = read("data/rubi_blender.ply", encoding: none)
+#let info = get-ply-info(rubi, projection: "orthographic", width: 60%)
+#assert.eq(info.projection, "orthographic")
+#assert(info.triangles > 0)
+'''
+    must_compile(tmp_path, body)
+
+
+# — Errors reach the document with the library's message —
+
+
+def test_bad_option_fails_with_the_library_message(tmp_path):
+    err = must_fail(tmp_path, CUBE + '#render-stl(cube, antialias: "lots")')
+    assert "plugin errored with" in err and "antialias" in err, err
+
+
+def test_unknown_option_is_named(tmp_path):
+    err = must_fail(tmp_path, CUBE + "#render-stl(cube, smoth: false)")
+    assert "smoth" in err, err
+
+
+def test_garbage_model_fails_with_a_message(tmp_path):
+    err = must_fail(tmp_path, '#render-stl(bytes((1, 2, 3, 4, 5, 6, 7, 8)))')
+    assert "plugin errored with" in err and "STL" in err, err
+
+
+def test_binary_model_as_string_hints_encoding_none(tmp_path):
+    err = must_fail(tmp_path, '#render-ply("ply\\nformat binary_little_endian 1.0\\nelement vertex 3\\nend_header\\n")')
+    assert "encoding: none" in err, err
+
+
+def test_model_of_the_wrong_type(tmp_path):
+    err = must_fail(tmp_path, "#render-stl(42)")
+    assert "bytes" in err and "int" in err, err
+
+
+def test_two_positional_dictionaries_are_refused(tmp_path):
+    err = must_fail(tmp_path, CUBE + "#render-stl(cube, (zoom: 2), (fov: 20))")
+    assert "at most one dictionary" in err, err
+
+
+def test_svg_format(tmp_path):
+    # Until the SVG output lands, a clear error; afterwards an image.
+    result = compile_doc(tmp_path, CUBE + '#render-stl(cube, format: "svg", width: 5cm)')
+    if result.ok:
+        assert result.png.model_pixels((0, 0, 0, 0))
+    else:
+        assert "svg" in result.stderr.lower() and "plugin errored with" in result.stderr, result.stderr

@@ -1,0 +1,268 @@
+//! The built Typst plugin: its imports, native-vs-wasm parity, and errors (never traps) on bad input.
+//!
+//! The plugin is `typst/maquette.wasm` (or `$MAQUETTE_WASM`), which
+//! `bash scripts/build.sh wasm` rebuilds from this source; `scripts/test.sh`
+//! does so before `cargo test`. It runs in wasmi, the engine Typst uses,
+//! through `maquette::wasm_runner` (a host of the same protocol).
+#![cfg(feature = "cli")]
+
+use std::path::PathBuf;
+
+use maquette::wasm_runner::{self, Call, CallError, WasmPlugin};
+use maquette::{ModelFormat, Output};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn wasm_path() -> PathBuf {
+    std::env::var_os("MAQUETTE_WASM")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join("typst/maquette.wasm"))
+}
+
+fn wasm_bytes() -> Vec<u8> {
+    let path = wasm_path();
+    std::fs::read(&path).unwrap_or_else(|err| {
+        panic!("cannot read the plugin {} ({err}): build it with `bash scripts/build.sh wasm`", path.display())
+    })
+}
+
+fn plugin() -> WasmPlugin {
+    WasmPlugin::load(&wasm_bytes()).expect("the plugin loads in wasmi")
+}
+
+fn model(name: &str) -> Vec<u8> {
+    let path = repo().join("../shared/models").join(name);
+    std::fs::read(&path).unwrap_or_else(|err| panic!("cannot read {}: {err}", path.display()))
+}
+
+fn format_of(name: &str) -> ModelFormat {
+    ModelFormat::from_path(name).expect("a model name with a known extension")
+}
+
+/// Call `render` as the Typst wrapper does (the model given as bytes).
+fn wasm_render(plugin: &mut WasmPlugin, format: &str, model: &[u8], config: &str) -> Call {
+    plugin.call("render", &[format.as_bytes(), model, config.as_bytes(), b"bytes"]).expect("render is callable")
+}
+
+/// Split the plugin's raster answer into (width, height, pixels).
+fn decode_raster(answer: &[u8]) -> (u32, u32, &[u8]) {
+    assert!(answer.len() >= 12, "answer of {} bytes is shorter than its header", answer.len());
+    assert_eq!(&answer[..4], b"RGBA", "a raster answer starts with the RGBA tag");
+    let u32_at = |at: usize| u32::from_le_bytes([answer[at], answer[at + 1], answer[at + 2], answer[at + 3]]);
+    let (w, h) = (u32_at(4), u32_at(8));
+    let pixels = &answer[12..];
+    assert_eq!(pixels.len(), w as usize * h as usize * 4, "{w}×{h} RGBA8 pixels follow the header");
+    (w, h, pixels)
+}
+
+/// Expect an error message, not a trap.
+fn expect_error(call: Call, what: &str) -> String {
+    match call.output {
+        Err(CallError::Errored(message)) => {
+            assert!(!message.trim().is_empty(), "{what}: the error message is empty");
+            message
+        }
+        Err(other) => panic!("{what}: expected an error message, got {other}"),
+        Ok(bytes) => panic!("{what}: expected an error, got {} bytes", bytes.len()),
+    }
+}
+
+#[test]
+fn imports_only_typst_env() {
+    let imports = wasm_runner::imports(&wasm_bytes()).expect("the plugin is a wasm module");
+    let foreign: Vec<_> = imports.iter().filter(|(module, _)| module != "typst_env").collect();
+    assert!(foreign.is_empty(), "Typst provides only typst_env, but the plugin also imports {foreign:?}");
+    let names: Vec<_> = imports.iter().map(|(_, name)| name.as_str()).collect();
+    for needed in ["wasm_minimal_protocol_write_args_to_buffer", "wasm_minimal_protocol_send_result_to_host"] {
+        assert!(names.contains(&needed), "the plugin does not import {needed}: {names:?}");
+    }
+}
+
+#[test]
+fn exports_the_wrapper_functions() {
+    let functions = plugin().functions();
+    for needed in ["render", "info"] {
+        assert!(functions.iter().any(|f| f == needed), "no export {needed:?} in {functions:?}");
+    }
+}
+
+/// The wasm render is byte for byte the native one.
+fn assert_parity(name: &str, config: &str) {
+    let format = format_of(name);
+    let bytes = model(name);
+    let native = maquette::render_model(format, &bytes, config)
+        .unwrap_or_else(|err| panic!("native render of {name} with {config}: {err}"));
+    let Output::Raster(native) = native else { panic!("{name} with {config}: expected a raster image") };
+
+    let mut plugin = plugin();
+    let call = wasm_render(&mut plugin, &format.name().to_ascii_lowercase(), &bytes, config);
+    let (fuel, wall, memory) = (call.fuel, call.wall, call.memory_bytes);
+    let answer = call.into_result().unwrap_or_else(|err| panic!("wasm render of {name} with {config}: {err}"));
+    let (w, h, pixels) = decode_raster(&answer);
+    eprintln!(
+        "{name} {config}: {w}×{h}, {:.1} M fuel, {:.0} ms in wasmi, {:.1} MiB of linear memory",
+        fuel as f64 / 1e6,
+        wall.as_secs_f64() * 1e3,
+        memory as f64 / (1 << 20) as f64
+    );
+    assert_eq!((w, h), (native.width, native.height), "{name} with {config}: sizes differ");
+    if pixels != native.rgba.as_slice() {
+        let differing = pixels.chunks(4).zip(native.rgba.chunks(4)).filter(|(a, b)| a != b).count();
+        panic!("{name} with {config}: {differing} of {} pixels differ between wasm and native", w * h);
+    }
+}
+
+#[test]
+fn parity_cube_stl_default() {
+    assert_parity("cube.stl", "{}");
+}
+
+#[test]
+fn parity_bunny_antialias_off() {
+    assert_parity("bunny.obj", r#"{"up": [0, 1, 0], "antialias": 0}"#);
+}
+
+#[test]
+fn parity_bunny_fxaa() {
+    assert_parity("bunny.obj", r#"{"up": [0, 1, 0], "antialias": 1}"#);
+}
+
+#[test]
+fn parity_bunny_supersampled() {
+    assert_parity("bunny.obj", r#"{"up": [0, 1, 0], "antialias": 2}"#);
+}
+
+#[test]
+fn parity_rubi_blender_ply() {
+    assert_parity("rubi_blender.ply", r#"{"azimuth": 45, "elevation": 25, "distance": 8.7}"#);
+}
+
+#[test]
+fn info_parity_with_native() {
+    for name in ["cube.stl", "bunny.obj", "rubi_blender.ply"] {
+        let format = format_of(name);
+        let bytes = model(name);
+        let native = maquette::info::info_json(format, &bytes, "{}")
+            .unwrap_or_else(|err| panic!("native info of {name}: {err}"));
+        let mut plugin = plugin();
+        let answer = plugin
+            .call("info", &[format.name().to_ascii_lowercase().as_bytes(), &bytes, b"{}", b"bytes"])
+            .expect("info is callable")
+            .into_result()
+            .unwrap_or_else(|err| panic!("wasm info of {name}: {err}"));
+        assert_eq!(String::from_utf8(answer).expect("info is UTF-8 JSON"), native, "{name}: info differs");
+    }
+}
+
+#[test]
+fn one_instance_renders_each_model_as_a_fresh_one() {
+    // Typst keeps one plugin instance for a whole document, so whatever the
+    // plugin keeps between calls must not leak into the next render.
+    let (cube, bunny) = (model("cube.stl"), model("bunny.obj"));
+    let config = r#"{"width": 64, "height": 48}"#;
+    let mut plugin = plugin();
+    let first = wasm_render(&mut plugin, "stl", &cube, config).into_result().expect("cube renders");
+    let other = wasm_render(&mut plugin, "obj", &bunny, config).into_result().expect("bunny renders");
+    let again = wasm_render(&mut plugin, "stl", &cube, config).into_result().expect("cube renders again");
+    assert_eq!(first, again, "the same call gives the same bytes in one instance");
+    assert_ne!(first, other, "different models give different images");
+    assert_eq!(decode_raster(&first).0, 64);
+    assert_eq!(decode_raster(&first).1, 48);
+}
+
+#[test]
+fn garbage_models_are_errors_not_traps() {
+    let mut plugin = plugin();
+    let garbage: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+    let cases: [(&str, &[u8]); 9] = [
+        ("stl", b""),
+        ("obj", b""),
+        ("ply", b""),
+        ("stl", &garbage),
+        ("obj", &garbage),
+        ("ply", &garbage),
+        // A binary STL header announcing a billion triangles it does not have.
+        ("stl", &[&[0u8; 80][..], &1_000_000_000u32.to_le_bytes()].concat()),
+        ("ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nend_header\n"),
+        ("obj", b"v 0 0 0\nf 1 2 99999999999\n"),
+    ];
+    for (format, bytes) in cases {
+        let what = format!("{format} model of {} bytes", bytes.len());
+        expect_error(wasm_render(&mut plugin, format, bytes, "{}"), &what);
+        expect_error(
+            plugin.call("info", &[format.as_bytes(), bytes, b"{}", b"bytes"]).expect("info is callable"),
+            &format!("info of {what}"),
+        );
+    }
+}
+
+#[test]
+fn bad_options_are_errors_with_the_library_message() {
+    let cube = model("cube.stl");
+    let mut plugin = plugin();
+    for config in ["{", "[1, 2]", r#"{"antialias": "lots"}"#, r#"{"no_such_option": 1}"#, r#"{"width": -3}"#] {
+        let message = expect_error(wasm_render(&mut plugin, "stl", &cube, config), config);
+        let native = maquette::render_model(ModelFormat::Stl, &cube, config)
+            .expect_err("the native render rejects the same options");
+        assert_eq!(message, native.to_string(), "the plugin passes the library's message on unchanged");
+    }
+}
+
+#[test]
+fn bad_protocol_arguments_are_errors() {
+    let cube = model("cube.stl");
+    let mut plugin = plugin();
+    let message = expect_error(
+        plugin.call("render", &[b"step", &cube, b"{}", b"bytes"]).expect("callable"),
+        "unknown format",
+    );
+    assert!(message.contains("\"stl\", \"obj\" or \"ply\""), "{message}");
+    let message = expect_error(
+        plugin.call("render", &[b"stl", &cube, &[0xff, 0xfe], b"bytes"]).expect("callable"),
+        "options that are not UTF-8",
+    );
+    assert!(message.contains("UTF-8"), "{message}");
+}
+
+#[test]
+fn a_binary_model_read_as_text_says_to_use_encoding_none() {
+    let mut plugin = plugin();
+    let not_stl = b"solid but not really\nthis is no facet\n";
+    for source in [&b"str"[..], b"bytes"] {
+        let call = plugin.call("render", &[b"stl", not_stl, b"{}", source]).expect("callable");
+        let message = expect_error(call, "broken STL");
+        assert_eq!(
+            message.contains("encoding: none"),
+            source == b"str",
+            "the hint is given exactly when the model came as a string: {message}"
+        );
+    }
+}
+
+#[test]
+fn the_corpus_never_traps() {
+    // Every real-world file, broken ones included, gives info or an error
+    // message in wasm (where an allocation sized from a lying count would trap).
+    let corpus = repo().join("../shared/corpus");
+    let mut plugin = plugin();
+    let mut files = 0;
+    for dir in ["stl", "obj", "ply"] {
+        let entries = std::fs::read_dir(corpus.join(dir)).expect("the corpus is at ../shared/corpus");
+        let mut paths: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+        paths.sort();
+        for path in paths {
+            let name = path.to_string_lossy().into_owned();
+            let Some(format) = ModelFormat::from_path(&name) else { continue };
+            let bytes = std::fs::read(&path).expect("readable corpus file");
+            let format = format.name().to_ascii_lowercase();
+            let call = plugin.call("info", &[format.as_bytes(), &bytes, b"{}", b"bytes"]).expect("callable");
+            if let Err(err @ (CallError::Trapped(_) | CallError::Protocol(_))) = &call.output {
+                panic!("{name}: {err}");
+            }
+            files += 1;
+        }
+    }
+    assert!(files >= 100, "only {files} corpus files found");
+}
