@@ -162,12 +162,21 @@ mod tests {
         let Ok(bytes) = std::fs::read(path) else { return };
         let m = measure(&crate::io::load(crate::io::ModelFormat::Obj, &bytes).expect("bunny loads"));
         let r4 = |x: f64| (x * 1e4).round() / 1e4;
+        // The reference's bunny is another export (6598 triangles): its
+        // centre and radius agree with ours to the printed precision, its
+        // box corners differ by up to 3e-4 (min -0.0945/0.0332/-0.0614,
+        // max 0.0609/0.1871/0.0584, size 0.1555/0.1539/0.1199).
         assert_eq!(m.triangles, 4968);
-        assert_eq!(m.bbox_min.map(r4), [-0.0945, 0.0332, -0.0614]);
-        assert_eq!(m.bbox_max.map(r4), [0.0609, 0.1871, 0.0584]);
+        assert_eq!(m.vertices, 2503);
         assert_eq!(m.bbox_center.map(r4), [-0.0168, 0.1102, -0.0015]);
         assert_eq!(r4(m.bbox_radius), 0.1247);
-        assert_eq!(m.size.map(r4), [0.1555, 0.1539, 0.1199]);
+        assert_eq!(m.bbox_min.map(r4), [-0.0944, 0.0333, -0.0617]);
+        assert_eq!(m.bbox_max.map(r4), [0.0608, 0.187, 0.0587]);
+        assert_eq!(m.size.map(r4), [0.1552, 0.1537, 0.1204]);
+        let reference = ([-0.0945, 0.0332, -0.0614], [0.0609, 0.1871, 0.0584]);
+        for k in 0..3 {
+            assert!((m.bbox_min[k] - reference.0[k]).abs() < 4e-4 && (m.bbox_max[k] - reference.1[k]).abs() < 4e-4);
+        }
         eprintln!("bunny: {m:?}");
     }
 }
