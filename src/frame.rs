@@ -13,7 +13,7 @@ use crate::config::{Antialias, Config, OutputFormat, Rgb};
 use crate::geometry::normals::{corner_normals, face_normals, CREASE_DEGREES};
 use crate::geometry::Mesh;
 use crate::graph::{FrameSize, Graph};
-use crate::passes::{fxaa, raster, resolve, shade};
+use crate::passes::{fxaa, raster, resolve, shade, stroke};
 use crate::{bail, Result};
 
 /// The largest image rendered, in pixels (8192 × 8192): beyond it the frame
@@ -78,7 +78,11 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
 
     let mut graph = Graph::new(frame);
     let vis = raster::add(&mut graph, setup.clone());
-    let color = shade::add(&mut graph, vis.tri, setup.clone(), surface, params);
+    let mut color = shade::add(&mut graph, vis.tri, setup.clone(), surface, params);
+    if let Some(c) = config.stroke.color.filter(|_| config.stroke.width > 0.0) {
+        let params = stroke::StrokeParams { color: space(c), width: config.stroke.width };
+        color = stroke::add(&mut graph, vis.tri, color, setup.clone(), params);
+    }
     let resolved = resolve::add(
         &mut graph,
         color,

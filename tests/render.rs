@@ -90,3 +90,27 @@ fn scratch_review_cube_without_culling() {
     let img = image(&model("cube.stl"), &c);
     save("cube_noculling", &img);
 }
+
+#[test]
+fn stroke_draws_the_visible_edges_only() {
+    let mesh = model("cube.stl");
+    let mut c = Config::default();
+    c.cull_backface = false;
+    c.antialias = Antialias::Off;
+    c.camera = [3.0, 2.0, 2.0];
+    let plain = image(&mesh, &c);
+    c.stroke.color = Rgb::from_hex("#111111");
+    c.stroke.width = 1.0;
+    let stroked = image(&mesh, &c);
+    save("cube_stroke", &stroked);
+    let darker = plain
+        .rgba
+        .chunks(4)
+        .zip(stroked.rgba.chunks(4))
+        .filter(|(a, b)| (0..3).all(|k| b[k] as i32 <= a[k] as i32) && (a[2] as i32 - b[2] as i32) > 30)
+        .count();
+    let lighter = plain.rgba.chunks(4).zip(stroked.rgba.chunks(4)).filter(|(a, b)| b[2] > a[2]).count();
+    // 12 visible edges (9 cube edges + 3 face diagonals), ~150-300 px each, 1 px wide.
+    assert!(darker > 1500 && darker < 5000, "{darker} darkened pixels");
+    assert_eq!(lighter, 0);
+}

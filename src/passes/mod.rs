@@ -6,3 +6,4 @@ pub mod fxaa;
 pub mod raster;
 pub mod resolve;
 pub mod shade;
+pub mod stroke;

@@ -61,6 +61,9 @@ pub struct Setup {
     /// [`SWAPPED`] when they are the original ones with 1 and 2 swapped.
     pub clip_ref: Vec<u32>,
     pub clip_bary: Vec<[[f32; 3]; 3]>,
+    /// Bit k set when edge k (vertex k → k+1) lies on an edge of the
+    /// original triangle (not on a clipping plane): the edges a stroke draws.
+    pub edge_mask: Vec<u8>,
     /// Per tile, the sub-triangles overlapping it (CSR: `bin_start[t]..bin_start[t+1]`).
     pub bin_start: Vec<u32>,
     pub bins: Vec<u32>,
@@ -184,6 +187,14 @@ impl Setup {
         self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
         self.inv_w.push(order.map(|k| iw[k]));
         self.source.push(source | if back { BACK_FACING } else { 0 });
+        let mut mask = 0u8;
+        for k in 0..3 {
+            let (p, q) = (&v[order[k]].b, &v[order[(k + 1) % 3]].b);
+            if (0..3).any(|j| p[j] == 0.0 && q[j] == 0.0) {
+                mask |= 1 << k;
+            }
+        }
+        self.edge_mask.push(mask);
         if clipped {
             self.clip_ref.push(self.clip_bary.len() as u32);
             self.clip_bary.push(order.map(|k| v[k].b));
@@ -249,6 +260,28 @@ impl Setup {
     /// Whether tile `t` has no geometry at all.
     pub fn tile_is_empty(&self, t: usize) -> bool {
         self.bin_start[t] == self.bin_start[t + 1]
+    }
+
+    /// Distance in samples from sample-space point (`sx`, `sy`) (fixed point)
+    /// to the nearest original edge of sub-triangle `i`; infinity if none.
+    #[inline]
+    pub fn edge_distance(&self, i: usize, sx: i64, sy: i64) -> f32 {
+        let (x, y) = (self.xs[i], self.ys[i]);
+        let mask = self.edge_mask[i];
+        let mut best = f32::INFINITY;
+        for k in 0..3 {
+            if mask & (1 << k) == 0 {
+                continue;
+            }
+            let (ax, ay) = (x[k] as i64, y[k] as i64);
+            let (dx, dy) = (x[(k + 1) % 3] as i64 - ax, y[(k + 1) % 3] as i64 - ay);
+            let e = (dx * (sy - ay) - dy * (sx - ax)) as f32;
+            let len = libm::sqrtf((dx * dx + dy * dy) as f32);
+            if len > 0.0 {
+                best = best.min(e.abs() / (len * ONE as f32));
+            }
+        }
+        best
     }
 
     /// Perspective-correct barycentric coordinates of sample-space point
