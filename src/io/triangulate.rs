@@ -68,7 +68,7 @@ pub fn triangulate(poly: &[u32], positions: &[[f64; 3]], out: &mut Vec<[u32; 3]>
     }
     let eps = extent * extent * 1e-12;
     let before = out.len();
-    clip_ears(&ring, &flat, eps, out);
+    clip_ears(&ring, &flat, &rel, eps, out);
     out.len() - before
 }
 
@@ -105,8 +105,19 @@ fn cross(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-fn clip_ears(ring: &[u32], p: &[[f64; 2]], eps: f64, out: &mut Vec<[u32; 3]>) {
+/// Twice the area of the 3D triangle abc, squared.
+fn area3_sq(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+}
+
+fn clip_ears(ring: &[u32], p: &[[f64; 2]], p3: &[[f64; 3]], eps: f64, out: &mut Vec<[u32; 3]>) {
     let n = ring.len();
+    // Keep a triangle that has area in the plane, or out of it (a corner of
+    // a non-planar polygon can project onto an edge).
+    let keep = |a: usize, b: usize, c: usize| cross(p[a], p[b], p[c]) > eps || area3_sq(p3[a], p3[b], p3[c]) > eps * eps;
     let mut next: Vec<usize> = (0..n).map(|k| (k + 1) % n).collect();
     let mut prev: Vec<usize> = (0..n).map(|k| (k + n - 1) % n).collect();
     let convex_at = |prev: &[usize], next: &[usize], k: usize| cross(p[prev[k]], p[k], p[next[k]]) > eps;
@@ -165,7 +176,7 @@ fn clip_ears(ring: &[u32], p: &[[f64; 2]], eps: f64, out: &mut Vec<[u32; 3]>) {
             k = best;
         }
         let (a, c) = (prev[k], next[k]);
-        if cross(p[a], p[k], p[c]) > eps {
+        if keep(a, k, c) {
             out.push([ring[a], ring[k], ring[c]]);
         }
         next[a] = c;
@@ -180,7 +191,7 @@ fn clip_ears(ring: &[u32], p: &[[f64; 2]], eps: f64, out: &mut Vec<[u32; 3]>) {
     let start = k;
     let mut j = next[start];
     while next[j] != start {
-        if cross(p[start], p[j], p[next[j]]) > eps {
+        if keep(start, j, next[j]) {
             out.push([ring[start], ring[j], ring[next[j]]]);
         }
         j = next[j];
