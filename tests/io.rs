@@ -1,13 +1,14 @@
 //! The models the reference's examples use: each loads with what it is known for.
 
 use maquette::geometry::measure::measure;
-use maquette::io::{load, ModelFormat};
 use maquette::geometry::Mesh;
+use maquette::io::{load, ModelFormat};
 
 fn model(name: &str) -> Mesh {
     let path = format!("{}/../shared/models/{name}", env!("CARGO_MANIFEST_DIR"));
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let format = ModelFormat::from_path(name).unwrap_or_else(|| panic!("{name}: unknown extension"));
+    let format =
+        ModelFormat::from_path(name).unwrap_or_else(|| panic!("{name}: unknown extension"));
     load(format, &bytes).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
@@ -54,10 +55,19 @@ fn colored_cube_has_six_face_colours() {
 #[test]
 fn multi_material_keeps_usemtl_names() {
     let m = model("multi_material.obj");
-    assert_eq!(m.material_names, ["red", "green", "blue", "yellow", "cyan", "magenta"]);
-    assert_eq!(m.face_materials, Some(vec![0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5]));
+    assert_eq!(
+        m.material_names,
+        ["red", "green", "blue", "yellow", "cyan", "magenta"]
+    );
+    assert_eq!(
+        m.face_materials,
+        Some(vec![0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5])
+    );
     let m = model("cube.obj");
-    assert_eq!(m.material_names, ["face1", "face2", "face3", "face4", "face5", "face6"]);
+    assert_eq!(
+        m.material_names,
+        ["face1", "face2", "face3", "face4", "face5", "face6"]
+    );
 }
 
 #[test]
@@ -74,7 +84,10 @@ fn brain_skull_has_its_groups() {
 #[test]
 fn rubi_models() {
     let m = model("rubi_blender.ply");
-    assert_eq!(m.vertex_colors.as_ref().map(Vec::len), Some(m.vertex_count()));
+    assert_eq!(
+        m.vertex_colors.as_ref().map(Vec::len),
+        Some(m.vertex_count())
+    );
     assert!(m.normals.is_some());
     let m = model("rubi_scan.ply");
     assert!(m.is_point_set());
@@ -90,7 +103,10 @@ fn cube_stl_measures_as_a_closed_box() {
     let volume = m.size[0] * m.size[1] * m.size[2];
     let area = 2.0 * (m.size[0] * m.size[1] + m.size[1] * m.size[2] + m.size[2] * m.size[0]);
     assert!((m.volume - volume).abs() < 1e-9 * volume.max(1.0), "{m:?}");
-    assert!((m.surface_area - area).abs() < 1e-9 * area.max(1.0), "{m:?}");
+    assert!(
+        (m.surface_area - area).abs() < 1e-9 * area.max(1.0),
+        "{m:?}"
+    );
     for k in 0..3 {
         assert!((m.centroid[k] - m.bbox_center[k]).abs() < 1e-9, "{m:?}");
     }
@@ -105,7 +121,10 @@ fn far_from_the_origin_keeps_detail() {
         .lines()
         .map(|l| match l.strip_prefix("v ") {
             Some(rest) => {
-                let c: Vec<f64> = rest.split_whitespace().map(|w| w.parse().unwrap_or(0.0)).collect();
+                let c: Vec<f64> = rest
+                    .split_whitespace()
+                    .map(|w| w.parse().unwrap_or(0.0))
+                    .collect();
                 format!("v {} {} {}\n", c[0] + 1e7, c[1] - 1e7, c[2] + 1e7)
             }
             None => format!("{l}\n"),

@@ -32,7 +32,11 @@ fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -56,7 +60,11 @@ pub fn measure(mesh: &Mesh) -> Measurements {
         hi = [0.0; 3];
     }
     let size = sub(hi, lo);
-    let center_local = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
+    let center_local = [
+        0.5 * (lo[0] + hi[0]),
+        0.5 * (lo[1] + hi[1]),
+        0.5 * (lo[2] + hi[2]),
+    ];
 
     let mut area = 0.0;
     let mut area_moment = [0.0f64; 3];
@@ -80,7 +88,8 @@ pub fn measure(mesh: &Mesh) -> Measurements {
     let volume = volume6 / 6.0;
     let diagonal = dot(size, size).sqrt();
     // "Nearly zero": under a millionth of the bounding box's volume scale.
-    let centroid_local = if volume6.abs() > 1e-6 * diagonal * diagonal * diagonal && volume6 != 0.0 {
+    let centroid_local = if volume6.abs() > 1e-6 * diagonal * diagonal * diagonal && volume6 != 0.0
+    {
         volume_moment.map(|m| m / volume6)
     } else if area > 0.0 {
         area_moment.map(|m| m / area)
@@ -111,9 +120,20 @@ mod tests {
     fn cube(at: [f64; 3]) -> Mesh {
         let mut b = MeshBuilder::default();
         for k in 0..8 {
-            b.positions.push([at[0] + (k & 1) as f64, at[1] + (k >> 1 & 1) as f64, at[2] + (k >> 2 & 1) as f64]);
+            b.positions.push([
+                at[0] + (k & 1) as f64,
+                at[1] + (k >> 1 & 1) as f64,
+                at[2] + (k >> 2 & 1) as f64,
+            ]);
         }
-        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        let quads = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
         for q in quads {
             b.indices.push([q[0], q[1], q[2]]);
             b.indices.push([q[0], q[2], q[3]]);
@@ -132,7 +152,10 @@ mod tests {
         assert!(close(m.surface_area, 6.0, 1e-12));
         assert!(close(m.volume, 1.0, 1e-12));
         assert_eq!(m.centroid, [0.5; 3]);
-        assert_eq!((m.bbox_min, m.bbox_max, m.size), ([0.0; 3], [1.0; 3], [1.0; 3]));
+        assert_eq!(
+            (m.bbox_min, m.bbox_max, m.size),
+            ([0.0; 3], [1.0; 3], [1.0; 3])
+        );
         assert!(close(m.bbox_radius, 0.75f64.sqrt(), 1e-12));
     }
 
@@ -146,9 +169,16 @@ mod tests {
 
     #[test]
     fn open_sheet_falls_back_to_area_centroid() {
-        let mut b = MeshBuilder::default();
-        b.positions = vec![[0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [2.0, 2.0, 5.0], [0.0, 2.0, 5.0]];
-        b.indices = vec![[0, 1, 2], [0, 2, 3]];
+        let b = MeshBuilder {
+            positions: vec![
+                [0.0, 0.0, 5.0],
+                [2.0, 0.0, 5.0],
+                [2.0, 2.0, 5.0],
+                [0.0, 2.0, 5.0],
+            ],
+            indices: vec![[0, 1, 2], [0, 2, 3]],
+            ..Default::default()
+        };
         let m = measure(&b.finish());
         assert!(close(m.volume, 0.0, 1e-12));
         assert!(close(m.surface_area, 4.0, 1e-12));
@@ -159,8 +189,11 @@ mod tests {
     #[test]
     fn bunny_matches_the_reference() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/models/bunny.obj");
-        let Ok(bytes) = std::fs::read(path) else { return };
-        let m = measure(&crate::io::load(crate::io::ModelFormat::Obj, &bytes).expect("bunny loads"));
+        let Ok(bytes) = std::fs::read(path) else {
+            return;
+        };
+        let m =
+            measure(&crate::io::load(crate::io::ModelFormat::Obj, &bytes).expect("bunny loads"));
         let r4 = |x: f64| (x * 1e4).round() / 1e4;
         // The reference's bunny is another export (6598 triangles): its
         // centre and radius agree with ours to the printed precision, its
@@ -175,7 +208,10 @@ mod tests {
         assert_eq!(m.size.map(r4), [0.1552, 0.1537, 0.1204]);
         let reference = ([-0.0945, 0.0332, -0.0614], [0.0609, 0.1871, 0.0584]);
         for k in 0..3 {
-            assert!((m.bbox_min[k] - reference.0[k]).abs() < 4e-4 && (m.bbox_max[k] - reference.1[k]).abs() < 4e-4);
+            assert!(
+                (m.bbox_min[k] - reference.0[k]).abs() < 4e-4
+                    && (m.bbox_max[k] - reference.1[k]).abs() < 4e-4
+            );
         }
         eprintln!("bunny: {m:?}");
     }

@@ -26,7 +26,10 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
         bail!("OBJ: byte 0: the file is empty");
     }
     let text = decode(bytes)?;
-    let mut opts = Options { fill_colors: false, use_normals: true };
+    let mut opts = Options {
+        fill_colors: false,
+        use_normals: true,
+    };
     let mut pre = prescan(&text, opts)?;
     // Rare files need a second pass: colours on some `v` lines only (the
     // others get white), or face normals that are missing or out of range
@@ -34,13 +37,18 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     let partial_colors = pre.colored > 0 && pre.colored < pre.vertices;
     let partial_normals = pre.normal_refs > 0 && (pre.normal_refs < pre.refs || pre.bad_normal);
     if partial_colors || partial_normals {
-        opts = Options { fill_colors: partial_colors, use_normals: !partial_normals };
+        opts = Options {
+            fill_colors: partial_colors,
+            use_normals: !partial_normals,
+        };
         pre = prescan(&text, opts)?;
     }
     if pre.faces == 0 {
         // No faces: the vertices are a point set (or nothing).
-        let mut b = MeshBuilder::default();
-        b.positions = pre.vertex_positions()?;
+        let b = MeshBuilder {
+            positions: pre.vertex_positions()?,
+            ..Default::default()
+        };
         return Ok(b.finish());
     }
 
@@ -49,7 +57,6 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
         triangulate: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, _) = match tobj::load_obj_buf(&mut pre.text.as_bytes(), &load, |_| {
         Err(tobj::LoadError::OpenFileFailed) // never called: the canonical text has no `mtllib`
@@ -66,26 +73,40 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
         let m = &model.mesh;
         let base = b.positions.len() as u32;
         let nv = m.positions.len() / 3;
-        b.positions.extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
+        b.positions
+            .extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
         if m.normals.len() == 3 * nv {
             normals.extend(m.normals.chunks_exact(3).map(|n| [n[0], n[1], n[2]]));
         }
         if m.vertex_color.len() == 3 * nv {
-            colors.extend(m.vertex_color.chunks_exact(3).map(|c| [channel(c[0]), channel(c[1]), channel(c[2])]));
+            colors.extend(
+                m.vertex_color
+                    .chunks_exact(3)
+                    .map(|c| [channel(c[0]), channel(c[1]), channel(c[2])]),
+            );
         }
         let mut at = 0;
         let arities = m.face_arities.iter().map(|&n| n as usize);
-        let all_triangles = std::iter::repeat(3).take(m.indices.len() / 3);
-        let arities: Box<dyn Iterator<Item = usize>> =
-            if m.face_arities.is_empty() { Box::new(all_triangles) } else { Box::new(arities) };
+        let all_triangles = std::iter::repeat_n(3, m.indices.len() / 3);
+        let arities: Box<dyn Iterator<Item = usize>> = if m.face_arities.is_empty() {
+            Box::new(all_triangles)
+        } else {
+            Box::new(arities)
+        };
         for n in arities {
-            let Some(face) = m.indices.get(at..at + n) else { break };
+            let Some(face) = m.indices.get(at..at + n) else {
+                break;
+            };
             polygons.push(face.iter().map(|&i| base + i).collect());
             at += n;
         }
     }
     if polygons.len() != pre.faces {
-        bail!("OBJ: line 1: tobj read {} faces where the pre-scan found {}", polygons.len(), pre.faces);
+        bail!(
+            "OBJ: line 1: tobj read {} faces where the pre-scan found {}",
+            polygons.len(),
+            pre.faces
+        );
     }
     for (f, poly) in polygons.iter().enumerate() {
         let group = pre.named_groups.then(|| pre.face_groups[f]);
@@ -119,14 +140,22 @@ fn decode(bytes: &[u8]) -> Result<Cow<'_, str>> {
     };
     if let Some((big, skip)) = utf16 {
         let body = &bytes[skip..];
-        if body.len() % 2 != 0 {
-            bail!("OBJ: byte {}: UTF-16 text with an odd number of bytes", bytes.len());
+        if !body.len().is_multiple_of(2) {
+            bail!(
+                "OBJ: byte {}: UTF-16 text with an odd number of bytes",
+                bytes.len()
+            );
         }
-        let units = body
-            .chunks_exact(2)
-            .map(|w| if big { u16::from_be_bytes([w[0], w[1]]) } else { u16::from_le_bytes([w[0], w[1]]) });
-        let text: String =
-            char::decode_utf16(units).map(|c| c.unwrap_or(char::REPLACEMENT_CHARACTER)).collect();
+        let units = body.chunks_exact(2).map(|w| {
+            if big {
+                u16::from_be_bytes([w[0], w[1]])
+            } else {
+                u16::from_le_bytes([w[0], w[1]])
+            }
+        });
+        let text: String = char::decode_utf16(units)
+            .map(|c| c.unwrap_or(char::REPLACEMENT_CHARACTER))
+            .collect();
         return Ok(Cow::Owned(text));
     }
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
@@ -191,7 +220,11 @@ fn msvc_number(tok: &str) -> Cow<'_, str> {
     let upper = tok.to_ascii_uppercase();
     if upper.contains("#INF") {
         Cow::Borrowed(if tok.starts_with('-') { "-inf" } else { "inf" })
-    } else if upper.contains("#IND") || upper.contains("#QNAN") || upper.contains("#SNAN") || upper.contains("#NAN") {
+    } else if upper.contains("#IND")
+        || upper.contains("#QNAN")
+        || upper.contains("#SNAN")
+        || upper.contains("#NAN")
+    {
         Cow::Borrowed("NaN")
     } else {
         Cow::Borrowed(tok)
@@ -229,7 +262,9 @@ fn face_refs<'a>(
         let _vt = parts.next();
         let vn = parts.next().filter(|s| !s.is_empty());
         if parts.next().is_some() {
-            bail!("OBJ: line {line_no}: `{w}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)");
+            bail!(
+                "OBJ: line {line_no}: `{w}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)"
+            );
         }
         let v = match resolve(v, vertices) {
             Some(Ok(v)) => v,
@@ -280,7 +315,9 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
         // A `#` at the start of a word starts a comment (`1.#IND` is a number).
         let cut = line
             .char_indices()
-            .find(|&(i, c)| c == '#' && (i == 0 || line[..i].ends_with(|p: char| p.is_whitespace())))
+            .find(|&(i, c)| {
+                c == '#' && (i == 0 || line[..i].ends_with(|p: char| p.is_whitespace()))
+            })
             .map_or(line.len(), |(i, _)| i);
         let line = &line[..cut];
         let mut words = line.split_whitespace();
@@ -291,7 +328,9 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
                 let (xyz, rgb) = match vals.len() {
                     3 | 4 => (&vals[..3], None),
                     6 => (&vals[..3], Some(&vals[3..6])),
-                    n => bail!("OBJ: line {line_no}: `v` takes x y z, with w or r g b, not {n} values"),
+                    n => bail!(
+                        "OBJ: line {line_no}: `v` takes x y z, with w or r g b, not {n} values"
+                    ),
                 };
                 p.vertices += 1;
                 p.lines.push(line_no as u32);
@@ -322,7 +361,13 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
                         bail!("OBJ: line {line_no}: `vn` takes x y z");
                     }
                     p.lines.push(line_no as u32);
-                    let _ = writeln!(p.text, "vn {} {} {}", msvc_number(vals[0]), msvc_number(vals[1]), msvc_number(vals[2]));
+                    let _ = writeln!(
+                        p.text,
+                        "vn {} {} {}",
+                        msvc_number(vals[0]),
+                        msvc_number(vals[1]),
+                        msvc_number(vals[2])
+                    );
                 }
             }
             "f" | "fo" => {
@@ -336,16 +381,16 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
                 };
                 let mut refs: SmallVec<[(u64, Option<u64>); 8]> = refs
                     .into_iter()
-                    .filter_map(|(v, vn)| match vn {
+                    .map(|(v, vn)| match vn {
                         Some(Some(n)) => {
                             max_normal_ref = max_normal_ref.max(n + 1);
-                            Some((v, Some(n)))
+                            (v, Some(n))
                         }
                         Some(None) => {
                             p.bad_normal = true;
-                            Some((v, None))
+                            (v, None)
                         }
-                        None => Some((v, None)),
+                        None => (v, None),
                     })
                     .collect();
                 refs.dedup_by_key(|r| r.0);
@@ -397,10 +442,17 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
             _ => {}
         }
     }
-    let out_of_range = forward.iter().find(|(v, _)| *v >= p.vertices as u64).map(|&(v, line)| {
-        let msg = format!("OBJ: line {line}: vertex index {} is out of range: the file has {} vertices", v + 1, p.vertices);
-        (line, crate::Error::new(msg))
-    });
+    let out_of_range = forward
+        .iter()
+        .find(|(v, _)| *v >= p.vertices as u64)
+        .map(|&(v, line)| {
+            let msg = format!(
+                "OBJ: line {line}: vertex index {} is out of range: the file has {} vertices",
+                v + 1,
+                p.vertices
+            );
+            (line, crate::Error::new(msg))
+        });
     let first = match (face_error, out_of_range) {
         (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
         (a, b) => a.or(b),
@@ -412,7 +464,10 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
         p.bad_normal = true;
     }
     if p.vertices > u32::MAX as usize {
-        bail!("OBJ: line {}: more than 2^32 vertices", text.lines().count());
+        bail!(
+            "OBJ: line {}: more than 2^32 vertices",
+            text.lines().count()
+        );
     }
     Ok(p)
 }
@@ -446,7 +501,10 @@ impl Prescan {
                 return crate::Error::new(format!("OBJ: line {line}: `{w}` is not a number"));
             }
         }
-        crate::Error::new(format!("OBJ: line {}: {e}", self.lines.last().copied().unwrap_or(1)))
+        crate::Error::new(format!(
+            "OBJ: line {}: {e}",
+            self.lines.last().copied().unwrap_or(1)
+        ))
     }
 }
 
@@ -494,7 +552,10 @@ mod tests {
         assert_eq!(m.triangle_count(), 1);
         // w is a curve weight, not a divisor: the third vertex stays at y = 1.
         assert!((m.world_position(2)[1] - 1.0).abs() < 1e-6);
-        assert_eq!(m.vertex_colors, Some(vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]));
+        assert_eq!(
+            m.vertex_colors,
+            Some(vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]])
+        );
     }
 
     #[test]
@@ -506,7 +567,10 @@ mod tests {
         let mut le = vec![0xFF, 0xFE];
         le.extend(text.encode_utf16().flat_map(|u| u.to_le_bytes()));
         assert_eq!(parse(&le).unwrap().triangle_count(), 2);
-        assert!(parse(&be[..be.len() - 1]).unwrap_err().0.starts_with("OBJ: byte "));
+        assert!(parse(&be[..be.len() - 1])
+            .unwrap_err()
+            .0
+            .starts_with("OBJ: byte "));
     }
 
     #[test]
@@ -520,29 +584,58 @@ mod tests {
     #[test]
     fn errors_name_the_line() {
         let e = |s: &str| parse(s.as_bytes()).unwrap_err().0;
-        assert_eq!(e(&format!("{SQUARE}f 1 2 9\n")), "OBJ: line 5: vertex index 9 is out of range: the file has 4 vertices");
-        assert_eq!(e(&format!("{SQUARE}f 0 1 2\n")), "OBJ: line 5: vertex index `0`: 0 is not an OBJ index (they start at 1)");
-        assert_eq!(e("f -4 -3 -2"), "OBJ: line 1: vertex index `-4`: the relative index reaches before the first element");
-        assert_eq!(e(&format!("{SQUARE}v 1 2 3.1+e2\nf 1 2 3\n")), "OBJ: line 5: `3.1+e2` is not a number");
+        assert_eq!(
+            e(&format!("{SQUARE}f 1 2 9\n")),
+            "OBJ: line 5: vertex index 9 is out of range: the file has 4 vertices"
+        );
+        assert_eq!(
+            e(&format!("{SQUARE}f 0 1 2\n")),
+            "OBJ: line 5: vertex index `0`: 0 is not an OBJ index (they start at 1)"
+        );
+        assert_eq!(
+            e("f -4 -3 -2"),
+            "OBJ: line 1: vertex index `-4`: the relative index reaches before the first element"
+        );
+        assert_eq!(
+            e(&format!("{SQUARE}v 1 2 3.1+e2\nf 1 2 3\n")),
+            "OBJ: line 5: `3.1+e2` is not a number"
+        );
         assert_eq!(e("v 0.5a 0 0\n"), "OBJ: line 1: `0.5a` is not a number");
-        assert_eq!(e("v 1 2\n"), "OBJ: line 1: `v` takes x y z, with w or r g b, not 2 values");
-        assert_eq!(e(&format!("{SQUARE}f 1 2 x\n")), "OBJ: line 5: `x` is not a vertex reference");
+        assert_eq!(
+            e("v 1 2\n"),
+            "OBJ: line 1: `v` takes x y z, with w or r g b, not 2 values"
+        );
+        assert_eq!(
+            e(&format!("{SQUARE}f 1 2 x\n")),
+            "OBJ: line 5: `x` is not a vertex reference"
+        );
         assert_eq!(e(""), "OBJ: byte 0: the file is empty");
     }
 
     #[test]
     fn first_bad_line_is_reported_and_continuations_end() {
-        let e = parse(format!("{SQUARE}f 1 9 2\nf 0 1 2\n").as_bytes()).unwrap_err().0;
-        assert_eq!(e, "OBJ: line 5: vertex index 9 is out of range: the file has 4 vertices");
+        let e = parse(format!("{SQUARE}f 1 9 2\nf 0 1 2\n").as_bytes())
+            .unwrap_err()
+            .0;
+        assert_eq!(
+            e,
+            "OBJ: line 5: vertex index 9 is out of range: the file has 4 vertices"
+        );
         // Forward references are fine when the vertex comes later.
-        assert_eq!(parse(b"f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap().triangle_count(), 1);
+        assert_eq!(
+            parse(b"f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n")
+                .unwrap()
+                .triangle_count(),
+            1
+        );
         let m = parse(format!("{SQUARE}f 1 \\\n 1\nf 1 2 3\n").as_bytes()).unwrap();
         assert_eq!(m.triangle_count(), 1);
     }
 
     #[test]
     fn points_lines_and_degenerate_faces() {
-        let m = parse(format!("{SQUARE}p 1\nl 1 2\nf 1 2\nf 3 3 3\nf 1 2 2 3 1\n").as_bytes()).unwrap();
+        let m =
+            parse(format!("{SQUARE}p 1\nl 1 2\nf 1 2\nf 3 3 3\nf 1 2 2 3 1\n").as_bytes()).unwrap();
         assert_eq!(m.triangle_count(), 1);
         let m = parse(SQUARE.as_bytes()).unwrap();
         assert!(m.is_point_set());
@@ -555,17 +648,25 @@ mod tests {
         let text = format!("{SQUARE}vn 0 0 1\no a\nusemtl m\nf 1//1 2//1 3//1 4//1\nf -1 -2 -3\n");
         for cut in 0..text.len() {
             if let Err(e) = parse(&text.as_bytes()[..cut]) {
-                assert!(e.0.starts_with("OBJ: line ") || e.0.starts_with("OBJ: byte "), "{e}");
+                assert!(
+                    e.0.starts_with("OBJ: line ") || e.0.starts_with("OBJ: byte "),
+                    "{e}"
+                );
             }
         }
         let mut seed = 7u64;
         for _ in 0..300 {
             let mut v = text.clone().into_bytes();
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let k = (seed >> 33) as usize % v.len();
             v[k] = b"/-#\\ 0f\n\r9"[(seed >> 20) as usize % 10];
             if let Err(e) = parse(&v) {
-                assert!(e.0.starts_with("OBJ: line ") || e.0.starts_with("OBJ: byte "), "{e}");
+                assert!(
+                    e.0.starts_with("OBJ: line ") || e.0.starts_with("OBJ: byte "),
+                    "{e}"
+                );
             }
         }
     }

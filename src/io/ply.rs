@@ -89,7 +89,9 @@ impl Element {
     }
 
     fn find(&self, names: &[&str]) -> Option<usize> {
-        names.iter().find_map(|n| self.props.iter().position(|p| p.name == *n))
+        names
+            .iter()
+            .find_map(|n| self.props.iter().position(|p| p.name == *n))
     }
 }
 
@@ -111,7 +113,10 @@ struct Header {
 /// The next header line: its text and where the line after it starts. Lines
 /// end at `\n`, `\r\n` or a lone `\r` (classic Mac).
 fn header_line(b: &[u8], at: usize) -> (&[u8], usize) {
-    let end = b[at..].iter().position(|&c| c == b'\n' || c == b'\r').map_or(b.len(), |k| at + k);
+    let end = b[at..]
+        .iter()
+        .position(|&c| c == b'\n' || c == b'\r')
+        .map_or(b.len(), |k| at + k);
     let next = match b.get(end) {
         Some(b'\r') if b.get(end + 1) == Some(&b'\n') => end + 2,
         Some(_) => end + 1,
@@ -126,7 +131,10 @@ fn parse_header(b: &[u8]) -> Result<Header> {
     }
     let (first, mut at) = header_line(b, 0);
     if first.trim_ascii() != b"ply" {
-        bail!("PLY: line 1: expected `ply`, found `{}`", String::from_utf8_lossy(&first[..first.len().min(20)]));
+        bail!(
+            "PLY: line 1: expected `ply`, found `{}`",
+            String::from_utf8_lossy(&first[..first.len().min(20)])
+        );
     }
     // A header whose first line ends in a lone CR ends `end_header` the same
     // way, even if the first body byte happens to be a LF.
@@ -145,13 +153,21 @@ fn parse_header(b: &[u8]) -> Result<Header> {
         match words.first().copied() {
             Some("end_header") => {
                 let mut body = next;
-                if cr_only && b.get(next.wrapping_sub(1)) == Some(&b'\n') && b.get(next.wrapping_sub(2)) == Some(&b'\r') {
+                if cr_only
+                    && b.get(next.wrapping_sub(1)) == Some(&b'\n')
+                    && b.get(next.wrapping_sub(2)) == Some(&b'\r')
+                {
                     body = next - 1;
                 }
                 let Some(encoding) = encoding else {
                     bail!("PLY: line {line}: the header has no `format` line");
                 };
-                return Ok(Header { encoding, elements, body, body_line: line + 1 });
+                return Ok(Header {
+                    encoding,
+                    elements,
+                    body,
+                    body_line: line + 1,
+                });
             }
             Some("format") => {
                 encoding = Some(match words.get(1).copied() {
@@ -171,7 +187,12 @@ fn parse_header(b: &[u8]) -> Result<Header> {
                 let Ok(count) = count.parse::<u64>() else {
                     bail!("PLY: line {line}: element `{name}` has an invalid count {count:?}");
                 };
-                elements.push(Element { name: name.to_string(), count, props: Vec::new(), line });
+                elements.push(Element {
+                    name: name.to_string(),
+                    count,
+                    props: Vec::new(),
+                    line,
+                });
             }
             Some("property") => {
                 let Some(element) = elements.last_mut() else {
@@ -197,7 +218,10 @@ fn parse_header(b: &[u8]) -> Result<Header> {
                 let Some(name) = name else {
                     bail!("PLY: line {line}: the property has no name");
                 };
-                element.props.push(Property { name: name.to_string(), kind });
+                element.props.push(Property {
+                    name: name.to_string(),
+                    kind,
+                });
             }
             // `comment`, `obj_info`, blank lines, and the bare text lines some
             // old exporters (Blender 2.4) wrote: not data, skipped.
@@ -218,8 +242,17 @@ enum Miss {
 
 /// A body being read: binary bytes or ASCII lines, with its position.
 enum Body<'a> {
-    Binary { b: &'a [u8], at: usize, big: bool },
-    Ascii { b: &'a [u8], at: usize, line: usize, words: std::str::SplitAsciiWhitespace<'a> },
+    Binary {
+        b: &'a [u8],
+        at: usize,
+        big: bool,
+    },
+    Ascii {
+        b: &'a [u8],
+        at: usize,
+        line: usize,
+        words: std::str::SplitAsciiWhitespace<'a>,
+    },
 }
 
 impl<'a> Body<'a> {
@@ -337,8 +370,17 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     let header = parse_header(bytes)?;
     let body = &bytes[header.body..];
     let mut src = match header.encoding {
-        Encoding::Ascii => Body::Ascii { b: body, at: 0, line: header.body_line, words: "".split_ascii_whitespace() },
-        Encoding::Little | Encoding::Big => Body::Binary { b: body, at: 0, big: header.encoding == Encoding::Big },
+        Encoding::Ascii => Body::Ascii {
+            b: body,
+            at: 0,
+            line: header.body_line,
+            words: "".split_ascii_whitespace(),
+        },
+        Encoding::Little | Encoding::Big => Body::Binary {
+            b: body,
+            at: 0,
+            big: header.encoding == Encoding::Big,
+        },
     };
     let binary = header.encoding != Encoding::Ascii;
     let vertex_el = header.elements.iter().position(|e| e.name == "vertex");
@@ -363,9 +405,22 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
             _ => Target::Other,
         };
         let mut roles = vec![Role::Skip; el.props.len()];
-        let colour_names = [["red", "diffuse_red", "r"], ["green", "diffuse_green", "g"], ["blue", "diffuse_blue", "b"]];
-        let scalar_at = |names: &[&str]| el.find(names).filter(|&i| matches!(el.props[i].kind, Kind::Scalar(_)));
-        let triple = |sets: [&[&str]; 3]| -> Option<[usize; 3]> { Some([scalar_at(sets[0])?, scalar_at(sets[1])?, scalar_at(sets[2])?]) };
+        let colour_names = [
+            ["red", "diffuse_red", "r"],
+            ["green", "diffuse_green", "g"],
+            ["blue", "diffuse_blue", "b"],
+        ];
+        let scalar_at = |names: &[&str]| {
+            el.find(names)
+                .filter(|&i| matches!(el.props[i].kind, Kind::Scalar(_)))
+        };
+        let triple = |sets: [&[&str]; 3]| -> Option<[usize; 3]> {
+            Some([
+                scalar_at(sets[0])?,
+                scalar_at(sets[1])?,
+                scalar_at(sets[2])?,
+            ])
+        };
         let colour = triple([&colour_names[0], &colour_names[1], &colour_names[2]]);
         match target {
             Target::Vertex => {
@@ -398,7 +453,11 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
                     .find(&["vertex_indices", "vertex_index"])
                     .filter(|&i| matches!(el.props[i].kind, Kind::List { .. }))
                 else {
-                    bail!("PLY: line {}: element `{}` has no list property `vertex_indices`", el.line, el.name);
+                    bail!(
+                        "PLY: line {}: element `{}` has no list property `vertex_indices`",
+                        el.line,
+                        el.name
+                    );
                 };
                 roles[i] = Role::Indices;
                 if let (Some(rgb), Target::Face) = (colour, target) {
@@ -447,11 +506,32 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
         for n in 0..el.count {
             let what = |src: &Body, miss: Miss, prop: Option<&Property>| -> crate::Error {
                 let prop = prop.map_or(String::new(), |p| format!(", property `{}`", p.name));
-                let end = if binary { format!("byte {}", bytes.len()) } else { src.location() };
+                let end = if binary {
+                    format!("byte {}", bytes.len())
+                } else {
+                    src.location()
+                };
                 crate::Error::new(match miss {
-                    Miss::End => format!("PLY: {end}: the file ends inside {} {} of {}", el.name, n + 1, el.count),
-                    Miss::LineEnds => format!("PLY: {}: {} {} of {} ends early{prop}", src.location(), el.name, n + 1, el.count),
-                    Miss::Bad(w) => format!("PLY: {}: {} {} of {}{prop}: {w:?} is not a number", src.location(), el.name, n + 1, el.count),
+                    Miss::End => format!(
+                        "PLY: {end}: the file ends inside {} {} of {}",
+                        el.name,
+                        n + 1,
+                        el.count
+                    ),
+                    Miss::LineEnds => format!(
+                        "PLY: {}: {} {} of {} ends early{prop}",
+                        src.location(),
+                        el.name,
+                        n + 1,
+                        el.count
+                    ),
+                    Miss::Bad(w) => format!(
+                        "PLY: {}: {} {} of {}{prop}: {w:?} is not a number",
+                        src.location(),
+                        el.name,
+                        n + 1,
+                        el.count
+                    ),
                 })
             };
             src.begin().map_err(|m| what(&src, m, None))?;
@@ -474,7 +554,13 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
                     Kind::List { count, item } => {
                         let len = src.scalar(count).map_err(|m| what(&src, m, Some(prop)))?;
                         if !(len >= 0.0 && len.fract() == 0.0) {
-                            bail!("PLY: {start}: {} {} of {}: list `{}` has an invalid length {len}", el.name, n + 1, el.count, prop.name);
+                            bail!(
+                                "PLY: {start}: {} {} of {}: list `{}` has an invalid length {len}",
+                                el.name,
+                                n + 1,
+                                el.count,
+                                prop.name
+                            );
                         }
                         for _ in 0..len as u64 {
                             let v = src.scalar(item).map_err(|m| what(&src, m, Some(prop)))?;
@@ -482,7 +568,8 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
                                 continue;
                             }
                             let restart = target == Target::Strips && v == -1.0;
-                            if !restart && !(v >= 0.0 && v < nv as f64 && v.fract() == 0.0) {
+                            let valid = v >= 0.0 && v < nv as f64 && v.fract() == 0.0;
+                            if !restart && !valid {
                                 bail!(
                                     "PLY: {start}: {} {} of {} refers to vertex {v}, but the file has {nv} vertices",
                                     el.name,
@@ -537,7 +624,13 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     for (f, &n) in arity.iter().enumerate() {
         let face = &poly[at..at + n as usize];
         at += n as usize;
-        push_polygon(&mut b, face, has_face_colors.then(|| face_colors[f]), None, None);
+        push_polygon(
+            &mut b,
+            face,
+            has_face_colors.then(|| face_colors[f]),
+            None,
+            None,
+        );
     }
     for strip in strips.split(|&v| v == u32::MAX) {
         for j in 0..strip.len().saturating_sub(2) {
@@ -545,7 +638,8 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
             if a == c || c == d || a == d {
                 continue; // the zero-area joints between strips
             }
-            b.indices.push(if j % 2 == 0 { [a, c, d] } else { [c, a, d] });
+            b.indices
+                .push(if j % 2 == 0 { [a, c, d] } else { [c, a, d] });
         }
     }
     if has_normals {
@@ -568,16 +662,33 @@ mod tests {
 
     /// The cube in binary, little- or big-endian.
     fn binary_cube(big: bool, crlf: bool) -> Vec<u8> {
-        let enc = if big { "binary_big_endian" } else { "binary_little_endian" };
+        let enc = if big {
+            "binary_big_endian"
+        } else {
+            "binary_little_endian"
+        };
         let head = CUBE_HEAD.replace("ascii", enc);
-        let head = if crlf { head.replace('\n', "\r\n") } else { head };
+        let head = if crlf {
+            head.replace('\n', "\r\n")
+        } else {
+            head
+        };
         let mut v = head.into_bytes();
         let mut lines = CUBE_BODY.lines();
         for _ in 0..8 {
-            let w: Vec<f64> = lines.next().unwrap_or("").split(' ').map(|t| t.parse().unwrap_or(0.0)).collect();
+            let w: Vec<f64> = lines
+                .next()
+                .unwrap_or("")
+                .split(' ')
+                .map(|t| t.parse().unwrap_or(0.0))
+                .collect();
             for x in &w[..3] {
                 let f = *x as f32;
-                v.extend(if big { f.to_be_bytes() } else { f.to_le_bytes() });
+                v.extend(if big {
+                    f.to_be_bytes()
+                } else {
+                    f.to_le_bytes()
+                });
             }
             v.extend(w[3..].iter().map(|c| *c as u8));
         }
@@ -585,7 +696,11 @@ mod tests {
             let w: Vec<i32> = line.split(' ').map(|t| t.parse().unwrap_or(0)).collect();
             v.push(w[0] as u8);
             for i in &w[1..] {
-                v.extend(if big { i.to_be_bytes() } else { i.to_le_bytes() });
+                v.extend(if big {
+                    i.to_be_bytes()
+                } else {
+                    i.to_le_bytes()
+                });
             }
         }
         v
@@ -595,7 +710,10 @@ mod tests {
     fn ascii_cube_with_colours() {
         let m = parse(cube().as_bytes()).unwrap();
         assert_eq!((m.vertex_count(), m.triangle_count()), (8, 12));
-        assert_eq!(m.vertex_colors.as_ref().map(|c| c[0]), Some([1.0, 0.0, 0.0]));
+        assert_eq!(
+            m.vertex_colors.as_ref().map(|c| c[0]),
+            Some([1.0, 0.0, 0.0])
+        );
     }
 
     #[test]
@@ -619,7 +737,11 @@ mod tests {
         let text = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar uint vertex_index\nend_header\n0 0 0\n2 1 0\n4 0 0\n2 4 0\n4 0 1 2 3\n";
         let m = parse(text.as_bytes()).unwrap();
         assert_eq!(m.triangle_count(), 2);
-        assert!(!m.indices.contains(&[0, 1, 2]), "the fan's first triangle lies outside: {:?}", m.indices);
+        assert!(
+            !m.indices.contains(&[0, 1, 2]),
+            "the fan's first triangle lies outside: {:?}",
+            m.indices
+        );
     }
 
     #[test]
@@ -627,32 +749,59 @@ mod tests {
         let e = |s: &[u8]| parse(s).unwrap_err().0;
         assert_eq!(e(b""), "PLY: byte 0: the file is empty");
         assert_eq!(e(b"plx\n"), "PLY: line 1: expected `ply`, found `plx`");
-        assert_eq!(e(CUBE_HEAD.as_bytes()), "PLY: line 14: the file ends inside vertex 1 of 8");
+        assert_eq!(
+            e(CUBE_HEAD.as_bytes()),
+            "PLY: line 14: the file ends inside vertex 1 of 8"
+        );
         let at = CUBE_HEAD.len() - 5 + 15 + 8 * 15 + 3 * 17 + 5; // "ascii" became "binary_little_endian"
         let cut = &binary_cube(false, false)[..at];
-        assert_eq!(e(cut), format!("PLY: byte {at}: the file ends inside face 4 of 6"));
+        assert_eq!(
+            e(cut),
+            format!("PLY: byte {at}: the file ends inside face 4 of 6")
+        );
         let bad = cube().replace("4 1 2 6 5", "4 1 2 6 9");
-        assert_eq!(e(bad.as_bytes()), "PLY: line 27: face 6 of 6 refers to vertex 9, but the file has 8 vertices");
+        assert_eq!(
+            e(bad.as_bytes()),
+            "PLY: line 27: face 6 of 6 refers to vertex 9, but the file has 8 vertices"
+        );
         let bad = cube().replace("1 1 1 255", "1 x 1 255");
-        assert_eq!(e(bad.as_bytes()), "PLY: line 20: vertex 7 of 8, property `y`: \"x\" is not a number");
+        assert_eq!(
+            e(bad.as_bytes()),
+            "PLY: line 20: vertex 7 of 8, property `y`: \"x\" is not a number"
+        );
         let bad = cube().replace("0 1 1 255 255 255", "0 1 1 255 255");
-        assert_eq!(e(bad.as_bytes()), "PLY: line 21: vertex 8 of 8 ends early, property `blue`");
+        assert_eq!(
+            e(bad.as_bytes()),
+            "PLY: line 21: vertex 8 of 8 ends early, property `blue`"
+        );
         let big = "ply\nformat ascii 1.0\nelement vertex 99999999999999999999999999\n";
         assert!(e(big.as_bytes()).starts_with("PLY: line 3: element `vertex` has an invalid count"));
-        assert!(e(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float a\nend_header\n1\n").starts_with("PLY: line 3: element `vertex` has no scalar"));
+        assert!(
+            e(b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float a\nend_header\n1\n")
+                .starts_with("PLY: line 3: element `vertex` has no scalar")
+        );
         assert!(e(b"ply\nformat ascii 1.0\nproperty \0\0 x\n").starts_with("PLY: line 3: "));
     }
 
     #[test]
     fn huge_counts_do_not_allocate_or_hang() {
         let head = "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\nelement face 4000000000\nproperty list uint uint vertex_indices\nend_header\n";
-        assert_eq!(parse(head.as_bytes()).unwrap_err().0, format!("PLY: byte {}: the file ends inside vertex 1 of 4000000000", head.len()));
+        assert_eq!(
+            parse(head.as_bytes()).unwrap_err().0,
+            format!(
+                "PLY: byte {}: the file ends inside vertex 1 of 4000000000",
+                head.len()
+            )
+        );
         let empty_el = "ply\nformat binary_little_endian 1.0\nelement nothing 18446744073709551615\nend_header\n";
         assert_eq!(parse(empty_el.as_bytes()).unwrap().vertex_count(), 0);
         let mut long_list = head.replace("4000000000", "1").into_bytes();
         long_list.extend([0u8; 12]);
         long_list.extend(u32::MAX.to_le_bytes());
-        assert!(parse(&long_list).unwrap_err().0.contains("ends inside face 1 of 1"));
+        assert!(parse(&long_list)
+            .unwrap_err()
+            .0
+            .contains("ends inside face 1 of 1"));
     }
 
     #[test]
@@ -669,17 +818,25 @@ mod tests {
         for cut in 0..good.len() {
             let _ = parse(&good[..cut]);
             let mut v = good.clone();
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let k = (seed >> 33) as usize % v.len();
             v[k] = (seed >> 20) as u8;
             if let Err(e) = parse(&v) {
-                assert!(e.0.starts_with("PLY: byte ") || e.0.starts_with("PLY: line "), "{e}");
+                assert!(
+                    e.0.starts_with("PLY: byte ") || e.0.starts_with("PLY: line "),
+                    "{e}"
+                );
             }
         }
         let text = cube();
         for cut in 0..text.len() {
             if let Err(e) = parse(&text.as_bytes()[..cut]) {
-                assert!(e.0.starts_with("PLY: byte ") || e.0.starts_with("PLY: line "), "{e}");
+                assert!(
+                    e.0.starts_with("PLY: byte ") || e.0.starts_with("PLY: line "),
+                    "{e}"
+                );
             }
         }
     }

@@ -19,7 +19,14 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     }
     let len = bytes.len();
     if len >= 84 && 84 + 50 * count_le(bytes, 80) as u64 == len as u64 {
-        return Ok(binary(&[Part { start: 0, count: count_le(bytes, 80), big_endian: false }], bytes));
+        return Ok(binary(
+            &[Part {
+                start: 0,
+                count: count_le(bytes, 80),
+                big_endian: false,
+            }],
+            bytes,
+        ));
     }
     let mut ascii_error = None;
     if starts_with_solid(bytes) {
@@ -42,7 +49,14 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     }
     let be = u32::from_be_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]);
     if 84 + 50 * be as u64 == len as u64 {
-        return Ok(binary(&[Part { start: 0, count: be, big_endian: true }], bytes));
+        return Ok(binary(
+            &[Part {
+                start: 0,
+                count: be,
+                big_endian: true,
+            }],
+            bytes,
+        ));
     }
     let n = count_le(bytes, 80) as u64;
     let held = (len as u64 - 84) / 50;
@@ -57,7 +71,14 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
         );
     }
     // More bytes than the count needs: read the counted triangles.
-    Ok(binary(&[Part { start: 0, count: n as u32, big_endian: false }], bytes))
+    Ok(binary(
+        &[Part {
+            start: 0,
+            count: n as u32,
+            big_endian: false,
+        }],
+        bytes,
+    ))
 }
 
 fn count_le(b: &[u8], at: usize) -> u32 {
@@ -66,13 +87,18 @@ fn count_le(b: &[u8], at: usize) -> u32 {
 
 fn starts_with_solid(b: &[u8]) -> bool {
     let b = b.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(b);
-    let start = b.iter().position(|c| !c.is_ascii_whitespace()).unwrap_or(b.len());
+    let start = b
+        .iter()
+        .position(|c| !c.is_ascii_whitespace())
+        .unwrap_or(b.len());
     b[start..].len() >= 5 && b[start..start + 5].eq_ignore_ascii_case(b"solid")
 }
 
 /// No control bytes other than tab, CR and LF in the first KiB.
 fn is_text(b: &[u8]) -> bool {
-    b.iter().take(1024).all(|&c| (c >= 0x20 && c != 0x7F) || matches!(c, b'\t' | b'\n' | b'\r'))
+    b.iter()
+        .take(1024)
+        .all(|&c| (c >= 0x20 && c != 0x7F) || matches!(c, b'\t' | b'\n' | b'\r'))
 }
 
 /// One binary STL inside the file: header at `start`, `count` triangles.
@@ -88,7 +114,11 @@ fn concatenated(b: &[u8]) -> Option<Vec<Part>> {
     let mut at = 0usize;
     while at + 84 <= b.len() {
         let count = count_le(b, at + 80);
-        parts.push(Part { start: at, count, big_endian: false });
+        parts.push(Part {
+            start: at,
+            count,
+            big_endian: false,
+        });
         at = at.checked_add(84 + 50 * count as usize)?;
     }
     (at == b.len() && parts.len() > 1).then_some(parts)
@@ -135,7 +165,11 @@ fn binary(parts: &[Part], bytes: &[u8]) -> Mesh {
             }
             b.indices.push(tri);
             let a = [bytes[at + 48], bytes[at + 49]];
-            attrs.push(if part.big_endian { u16::from_be_bytes(a) } else { u16::from_le_bytes(a) });
+            attrs.push(if part.big_endian {
+                u16::from_be_bytes(a)
+            } else {
+                u16::from_le_bytes(a)
+            });
             if parts.len() > 1 {
                 b.face_groups.push(k as u16);
             }
@@ -145,12 +179,17 @@ fn binary(parts: &[Part], bytes: &[u8]) -> Mesh {
         b.group_names = parts
             .iter()
             .enumerate()
-            .map(|(k, p)| header_name(&bytes[p.start..p.start + 80]).unwrap_or_else(|| format!("solid {}", k + 1)))
+            .map(|(k, p)| {
+                header_name(&bytes[p.start..p.start + 80])
+                    .unwrap_or_else(|| format!("solid {}", k + 1))
+            })
             .collect();
     }
     let header = &bytes[..80];
     let colors = match materialise_default(header) {
-        Some(default) if attrs.iter().any(|a| a & 0x8000 == 0 && *a != 0) => Colors::Materialise(default),
+        Some(default) if attrs.iter().any(|a| a & 0x8000 == 0 && *a != 0) => {
+            Colors::Materialise(default)
+        }
         _ if attrs.iter().any(|a| a & 0x8000 != 0) => Colors::VisCam,
         _ => Colors::None,
     };
@@ -159,13 +198,25 @@ fn binary(parts: &[Part], bytes: &[u8]) -> Mesh {
         Colors::Materialise(default) => {
             b.face_colors = attrs
                 .iter()
-                .map(|&a| if a & 0x8000 == 0 { [five(a, 0), five(a, 5), five(a, 10)] } else { default })
+                .map(|&a| {
+                    if a & 0x8000 == 0 {
+                        [five(a, 0), five(a, 5), five(a, 10)]
+                    } else {
+                        default
+                    }
+                })
                 .collect()
         }
         Colors::VisCam => {
             b.face_colors = attrs
                 .iter()
-                .map(|&a| if a & 0x8000 != 0 { [five(a, 10), five(a, 5), five(a, 0)] } else { [1.0; 3] })
+                .map(|&a| {
+                    if a & 0x8000 != 0 {
+                        [five(a, 10), five(a, 5), five(a, 0)]
+                    } else {
+                        [1.0; 3]
+                    }
+                })
                 .collect()
         }
     }
@@ -176,7 +227,11 @@ fn binary(parts: &[Part], bytes: &[u8]) -> Mesh {
 fn materialise_default(header: &[u8]) -> Option<[f32; 3]> {
     let at = header.windows(6).position(|w| w == b"COLOR=")? + 6;
     let c = header.get(at..at + 3)?;
-    Some([c[0] as f32 / 255.0, c[1] as f32 / 255.0, c[2] as f32 / 255.0])
+    Some([
+        c[0] as f32 / 255.0,
+        c[1] as f32 / 255.0,
+        c[2] as f32 / 255.0,
+    ])
 }
 
 /// A readable name in a binary header (`solid NAME`, or the text before NULs).
@@ -241,15 +296,26 @@ impl<'a> Tokens<'a> {
         let tok = self.next();
         match tok {
             Some(t) if t.eq_ignore_ascii_case(word.as_bytes()) => Ok(()),
-            _ => bail!("STL: line {}: expected `{word}`, found {}", self.line, Self::show(tok)),
+            _ => bail!(
+                "STL: line {}: expected `{word}`, found {}",
+                self.line,
+                Self::show(tok)
+            ),
         }
     }
 
     fn number(&mut self) -> Result<f64> {
         let tok = self.next();
-        match tok.and_then(|t| std::str::from_utf8(t).ok()).and_then(|s| s.parse::<f64>().ok()) {
+        match tok
+            .and_then(|t| std::str::from_utf8(t).ok())
+            .and_then(|s| s.parse::<f64>().ok())
+        {
             Some(x) => Ok(x),
-            None => bail!("STL: line {}: expected a number, found {}", self.line, Self::show(tok)),
+            None => bail!(
+                "STL: line {}: expected a number, found {}",
+                self.line,
+                Self::show(tok)
+            ),
         }
     }
 
@@ -262,7 +328,11 @@ impl<'a> Tokens<'a> {
 /// any complete facet (a missing `endsolid` is forgiven).
 fn ascii(bytes: &[u8]) -> Result<Mesh> {
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    let mut t = Tokens { b: text, at: 0, line: 1 };
+    let mut t = Tokens {
+        b: text,
+        at: 0,
+        line: 1,
+    };
     let mut b = MeshBuilder::default();
     let mut welder = Welder::default();
     // (name, faces) per solid, in file order.
@@ -272,7 +342,11 @@ fn ascii(bytes: &[u8]) -> Result<Mesh> {
         match tok {
             None => break,
             Some(w) if w.eq_ignore_ascii_case(b"solid") => {}
-            _ => bail!("STL: line {}: expected `solid`, found {}", t.line, Tokens::show(tok)),
+            _ => bail!(
+                "STL: line {}: expected `solid`, found {}",
+                t.line,
+                Tokens::show(tok)
+            ),
         }
         solids.push((t.rest_of_line()?, 0));
         loop {
@@ -289,7 +363,11 @@ fn ascii(bytes: &[u8]) -> Result<Mesh> {
                     continue;
                 }
                 Some(w) if w.eq_ignore_ascii_case(b"facet") => {}
-                _ => bail!("STL: line {}: expected `facet` or `endsolid`, found {}", t.line, Tokens::show(tok)),
+                _ => bail!(
+                    "STL: line {}: expected `facet` or `endsolid`, found {}",
+                    t.line,
+                    Tokens::show(tok)
+                ),
             }
             t.expect("normal")?;
             t.point()?;
@@ -314,7 +392,11 @@ fn ascii(bytes: &[u8]) -> Result<Mesh> {
     let used: Vec<&(String, usize)> = solids.iter().filter(|s| s.1 > 0).collect();
     if used.len() > 1 {
         for (k, (name, faces)) in used.iter().enumerate() {
-            let name = if name.is_empty() { format!("solid {}", k + 1) } else { name.clone() };
+            let name = if name.is_empty() {
+                format!("solid {}", k + 1)
+            } else {
+                name.clone()
+            };
             let id = match b.group_names.iter().position(|n| *n == name) {
                 Some(id) => id,
                 None => {
@@ -323,9 +405,12 @@ fn ascii(bytes: &[u8]) -> Result<Mesh> {
                 }
             };
             if id > u16::MAX as usize {
-                bail!("STL: line {}: more than 65536 solids", line_at(text, text.len()));
+                bail!(
+                    "STL: line {}: more than 65536 solids",
+                    line_at(text, text.len())
+                );
             }
-            b.face_groups.extend(std::iter::repeat(id as u16).take(*faces));
+            b.face_groups.extend(std::iter::repeat_n(id as u16, *faces));
         }
     }
     Ok(b.finish())
@@ -366,26 +451,47 @@ mod tests {
 
     #[test]
     fn ascii_solids_become_groups_and_vertices_merge() {
-        let two = format!("{TRI}{}", TRI.replace("solid t", "solid u").replace("vertex 0 0 0", "vertex 1 1 0"));
+        let two = format!(
+            "{TRI}{}",
+            TRI.replace("solid t", "solid u")
+                .replace("vertex 0 0 0", "vertex 1 1 0")
+        );
         let m = parse(two.as_bytes()).unwrap();
         assert_eq!(m.triangle_count(), 2);
         assert_eq!(m.vertex_count(), 4);
         assert_eq!(m.group_names, vec!["t", "u"]);
         assert_eq!(m.face_groups, Some(vec![0, 1]));
         // Without `endsolid` the file still loads; an empty solid is no group.
-        let m = parse(format!("{}solid empty\nendsolid", &TRI[..TRI.len() - 11]).as_bytes()).unwrap();
+        let m =
+            parse(format!("{}solid empty\nendsolid", &TRI[..TRI.len() - 11]).as_bytes()).unwrap();
         assert_eq!((m.triangle_count(), m.face_groups), (1, None));
     }
 
     #[test]
     fn ascii_errors_name_the_line() {
         let four = TRI.replace("  endloop", "   vertex 1 1 1\n  endloop");
-        assert_eq!(parse(four.as_bytes()).unwrap_err().0, "STL: line 7: expected `endloop`, found `vertex`");
+        assert_eq!(
+            parse(four.as_bytes()).unwrap_err().0,
+            "STL: line 7: expected `endloop`, found `vertex`"
+        );
         let lack = TRI.replace("vertex 1 0 0", "vertex 1 0");
-        assert_eq!(parse(lack.as_bytes()).unwrap_err().0, "STL: line 6: expected a number, found `vertex`");
+        assert_eq!(
+            parse(lack.as_bytes()).unwrap_err().0,
+            "STL: line 6: expected a number, found `vertex`"
+        );
         let cut = &TRI[..60];
-        assert!(parse(cut.as_bytes()).unwrap_err().0.starts_with("STL: line 5: "), "{}", parse(cut.as_bytes()).unwrap_err());
-        assert!(parse(b"hello").unwrap_err().0.starts_with("STL: line 1: expected `solid`"));
+        assert!(
+            parse(cut.as_bytes())
+                .unwrap_err()
+                .0
+                .starts_with("STL: line 5: "),
+            "{}",
+            parse(cut.as_bytes()).unwrap_err()
+        );
+        assert!(parse(b"hello")
+            .unwrap_err()
+            .0
+            .starts_with("STL: line 1: expected `solid`"));
         assert_eq!(parse(b"").unwrap_err().0, "STL: byte 0: the file is empty");
     }
 
@@ -409,7 +515,10 @@ mod tests {
         let mut v = binary_stl(b"solid x", &[(A, 0), (B, 0)]);
         v.push(0);
         assert_eq!(parse(&v).unwrap().triangle_count(), 2);
-        assert!(parse(&[0u8; 50]).unwrap_err().0.starts_with("STL: byte 50: "));
+        assert!(parse(&[0u8; 50])
+            .unwrap_err()
+            .0
+            .starts_with("STL: byte 50: "));
     }
 
     #[test]
@@ -439,9 +548,17 @@ mod tests {
         let m = parse(&binary_stl(b"", &[(A, 0xFC00), (B, 0x801F)])).unwrap();
         assert_eq!(m.face_colors, Some(vec![[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]));
         // Materialise: COLOR= default, bit 15 clear = own colour, red in bits 0-4.
-        let m = parse(&binary_stl(b"COLOR=\xFF\x00\x00\xFF", &[(A, 0x001F), (B, 0x8000)])).unwrap();
+        let m = parse(&binary_stl(
+            b"COLOR=\xFF\x00\x00\xFF",
+            &[(A, 0x001F), (B, 0x8000)],
+        ))
+        .unwrap();
         assert_eq!(m.face_colors, Some(vec![[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]));
-        let m = parse(&binary_stl(b"COLOR=\x00\x00\x00\xFF", &[(A, 0x7C00), (B, 0x8000)])).unwrap();
+        let m = parse(&binary_stl(
+            b"COLOR=\x00\x00\x00\xFF",
+            &[(A, 0x7C00), (B, 0x8000)],
+        ))
+        .unwrap();
         assert_eq!(m.face_colors, Some(vec![[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]));
         // Spaces in the attribute bytes are not colours.
         let m = parse(&binary_stl(b"", &[(A, 0x2020), (B, 0x2020)])).unwrap();
@@ -454,12 +571,17 @@ mod tests {
         for len in 0..400 {
             let v: Vec<u8> = (0..len)
                 .map(|_| {
-                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     (seed >> 56) as u8
                 })
                 .collect();
             if let Err(e) = parse(&v) {
-                assert!(e.0.starts_with("STL: byte ") || e.0.starts_with("STL: line "), "{e}");
+                assert!(
+                    e.0.starts_with("STL: byte ") || e.0.starts_with("STL: line "),
+                    "{e}"
+                );
             }
             let mut text = TRI.as_bytes()[..len.min(TRI.len())].to_vec();
             text.extend(&v[..len.min(8)]);

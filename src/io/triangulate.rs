@@ -41,7 +41,10 @@ pub fn triangulate(poly: &[u32], positions: &[[f64; 3]], out: &mut Vec<[u32; 3]>
     // Newell's normal, on coordinates relative to the first corner so that a
     // polygon far from the origin keeps its precision.
     let o = pts[0];
-    let rel: Vec<[f64; 3]> = pts.iter().map(|p| [p[0] - o[0], p[1] - o[1], p[2] - o[2]]).collect();
+    let rel: Vec<[f64; 3]> = pts
+        .iter()
+        .map(|p| [p[0] - o[0], p[1] - o[1], p[2] - o[2]])
+        .collect();
     let mut normal = [0.0f64; 3];
     for k in 0..n {
         let a = rel[k];
@@ -62,7 +65,9 @@ pub fn triangulate(poly: &[u32], positions: &[[f64; 3]], out: &mut Vec<[u32; 3]>
     };
     let (u, v) = if normal[axis] < 0.0 { (v, u) } else { (u, v) };
     let flat: Vec<[f64; 2]> = rel.iter().map(|p| [p[u], p[v]]).collect();
-    let extent = flat.iter().fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+    let extent = flat
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
     if normal[axis] == 0.0 || extent == 0.0 {
         return 0; // no area at all
     }
@@ -85,7 +90,7 @@ fn clean_ring(poly: &[u32]) -> SmallVec<[u32; 8]> {
     }
     let n = ring.len();
     for period in 3..n {
-        if n % period == 0 && (period..n).all(|k| ring[k] == ring[k - period]) {
+        if n.is_multiple_of(period) && (period..n).all(|k| ring[k] == ring[k - period]) {
             ring.truncate(period);
             break;
         }
@@ -109,7 +114,11 @@ fn cross(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
 fn area3_sq(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let n = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
     n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
 }
 
@@ -117,10 +126,13 @@ fn clip_ears(ring: &[u32], p: &[[f64; 2]], p3: &[[f64; 3]], eps: f64, out: &mut 
     let n = ring.len();
     // Keep a triangle that has area in the plane, or out of it (a corner of
     // a non-planar polygon can project onto an edge).
-    let keep = |a: usize, b: usize, c: usize| cross(p[a], p[b], p[c]) > eps || area3_sq(p3[a], p3[b], p3[c]) > eps * eps;
+    let keep = |a: usize, b: usize, c: usize| {
+        cross(p[a], p[b], p[c]) > eps || area3_sq(p3[a], p3[b], p3[c]) > eps * eps
+    };
     let mut next: Vec<usize> = (0..n).map(|k| (k + 1) % n).collect();
     let mut prev: Vec<usize> = (0..n).map(|k| (k + n - 1) % n).collect();
-    let convex_at = |prev: &[usize], next: &[usize], k: usize| cross(p[prev[k]], p[k], p[next[k]]) > eps;
+    let convex_at =
+        |prev: &[usize], next: &[usize], k: usize| cross(p[prev[k]], p[k], p[next[k]]) > eps;
     let mut convex: Vec<bool> = (0..n).map(|k| convex_at(&prev, &next, k)).collect();
     let mut remaining = n;
     let mut k = 0;
@@ -208,7 +220,11 @@ mod tests {
                 let [a, b, c] = t.map(|i| pos[i as usize]);
                 let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
                 let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-                let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+                let n = [
+                    u[1] * v[2] - u[2] * v[1],
+                    u[2] * v[0] - u[0] * v[2],
+                    u[0] * v[1] - u[1] * v[0],
+                ];
                 0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
             })
             .sum()
@@ -217,7 +233,12 @@ mod tests {
     #[test]
     fn concave_arrow_is_not_a_fan() {
         // An arrow-head: a fan from corner 0 would cover area outside it.
-        let pos = [[0.0, 0.0, 0.0], [2.0, 1.0, 0.0], [4.0, 0.0, 0.0], [2.0, 4.0, 0.0]];
+        let pos = [
+            [0.0, 0.0, 0.0],
+            [2.0, 1.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [2.0, 4.0, 0.0],
+        ];
         let pos = [pos[0], pos[1], pos[2], pos[3]];
         let mut out = Vec::new();
         assert_eq!(triangulate(&[0, 1, 2, 3], &pos, &mut out), 2);
@@ -227,7 +248,14 @@ mod tests {
     #[test]
     fn tilted_l_shape_keeps_its_area_and_winding() {
         // An L (area 3) in the plane x = z, wound clockwise seen from +z.
-        let flat = [[0.0, 0.0], [0.0, 2.0], [1.0, 2.0], [1.0, 1.0], [2.0, 1.0], [2.0, 0.0]];
+        let flat = [
+            [0.0, 0.0],
+            [0.0, 2.0],
+            [1.0, 2.0],
+            [1.0, 1.0],
+            [2.0, 1.0],
+            [2.0, 0.0],
+        ];
         let pos: Vec<[f64; 3]> = flat.iter().map(|p| [p[0], p[1], p[0]]).collect();
         let mut out = Vec::new();
         assert_eq!(triangulate(&[0, 1, 2, 3, 4, 5], &pos, &mut out), 4);
@@ -240,15 +268,28 @@ mod tests {
 
     #[test]
     fn repeated_and_degenerate_outlines() {
-        let pos = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+        let pos = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
         let mut out = Vec::new();
         // The same quad listed three times, with a doubled corner.
-        assert_eq!(triangulate(&[0, 1, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3], &pos, &mut out), 2);
+        assert_eq!(
+            triangulate(&[0, 1, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3], &pos, &mut out),
+            2
+        );
         assert!((area(&out, &pos) - 1.0).abs() < 1e-12);
         out.clear();
         assert_eq!(triangulate(&[0, 0, 1], &pos, &mut out), 0);
         assert_eq!(triangulate(&[0, 1, 0, 1], &pos, &mut out), 0);
-        let line = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0]];
+        let line = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [3.0, 0.0, 0.0],
+        ];
         assert_eq!(triangulate(&[0, 1, 2, 3], &line, &mut out), 0);
         // Out-of-range indices are fanned for the mesh builder to drop.
         assert_eq!(triangulate(&[0, 1, 2, 9], &pos, &mut out), 2);
@@ -278,7 +319,11 @@ mod tests {
         let pos: Vec<[f64; 3]> = (0..200)
             .map(|k| {
                 let t = k as f64 * 2.4;
-                [t.cos() * (1.0 + (k % 7) as f64), t.sin() * (1.0 + (k % 5) as f64), 0.0]
+                [
+                    t.cos() * (1.0 + (k % 7) as f64),
+                    t.sin() * (1.0 + (k % 5) as f64),
+                    0.0,
+                ]
             })
             .collect();
         let ring: Vec<u32> = (0..200).collect();
