@@ -63,20 +63,31 @@ pub fn local_bounds(mesh: &Mesh) -> (DVec3, DVec3) {
 }
 
 /// The spherical-coordinate frame around `up`: azimuth 0 points along `e1`,
-/// azimuth 90° along `e2`, with `e1 × e2 = up`. For Z-up that is X and Y,
-/// for Y-up Z and X (so the classic isometric direction is (1,1,1)).
+/// azimuth 90° along `e2`, with `e1 × e2 = up` (azimuth turns
+/// counter-clockwise seen from above). Azimuth 0 is the front view: from −Y
+/// for Z-up (as in CAD; the reference's Rubik's cube at azimuth 45 shows its
+/// −Y and +X faces) and from −Z for Y-up (the reference's back-lit bunny at
+/// azimuth 180 is seen from +Z, its light behind it at −Z).
 fn spherical_frame(up: DVec3) -> (DVec3, DVec3) {
     let a = up.abs();
     let hint = if a.z >= a.x && a.z >= a.y {
-        DVec3::X
+        -DVec3::Y
     } else if a.y >= a.x {
-        DVec3::Z
+        -DVec3::Z
     } else {
-        DVec3::Y
+        -DVec3::Y
     };
     let e1 = (hint - up * hint.dot(up)).normalize();
     let e2 = up.cross(e1);
     (e1, e2)
+}
+
+/// Azimuth and elevation (degrees) of direction `d` in the frame of `up`.
+fn angles_of(up: DVec3, d: DVec3) -> (f64, f64) {
+    let (e1, e2) = spherical_frame(up);
+    let az = libm::atan2(d.dot(e2), d.dot(e1)).to_degrees();
+    let el = libm::asin(d.normalize().dot(up).clamp(-1.0, 1.0)).to_degrees();
+    (az, el)
 }
 
 fn spherical(up: DVec3, azimuth_deg: f64, elevation_deg: f64) -> DVec3 {
@@ -128,9 +139,7 @@ pub fn resolve(config: &Config, mesh: &Mesh, aspect: f64) -> Result<Camera> {
 
     // The view direction (from the target towards the eye).
     let spherical_set = config.azimuth.is_some() || config.elevation.is_some();
-    let mut dir = if let Some((az, el)) = axonometric_angles(config.projection) {
-        spherical(up, az, el)
-    } else if spherical_set {
+    let mut dir = if spherical_set {
         spherical(up, config.azimuth.unwrap_or(0.0), config.elevation.unwrap_or(0.0))
     } else {
         let cam = DVec3::from_array(config.camera) - origin;
@@ -140,6 +149,13 @@ pub fn resolve(config: &Config, mesh: &Mesh, aspect: f64) -> Result<Camera> {
         }
         d.normalize()
     };
+    if let Some((az0, el0)) = axonometric_angles(config.projection) {
+        // The projection fixes the angles; the camera chooses the quadrant
+        // (the one of az0 + 90°·k nearest its azimuth) and above or below.
+        let (az, el) = angles_of(up, dir);
+        let k = libm::round((az - az0) / 90.0);
+        dir = spherical(up, az0 + 90.0 * k, if el < 0.0 { -el0 } else { el0 });
+    }
     if matches!(config.projection, Projection::Cabinet | Projection::Cavalier) {
         // Oblique projections look straight at a front face: the horizontal
         // world axis closest to the camera direction.
@@ -199,13 +215,6 @@ pub fn resolve(config: &Config, mesh: &Mesh, aspect: f64) -> Result<Camera> {
             DVec4::new(0.0, 0.0, b, 0.0),
         )
     } else {
-        // Parallel: the half-height of the view volume at the target.
-        let half_h = if config.auto_fit {
-            if aspect >= 1.0 { radius } else { radius / aspect }
-        } else {
-            distance * libm::tan(half_fov)
-        } / zoom;
-        let (sx, sy) = (1.0 / (half_h * aspect), 1.0 / half_h);
         // Oblique (cabinet, cavalier): points farther from the viewer shift
         // up and to the right by k·depth at 45°, depth measured from the target.
         let k = match config.projection {
@@ -214,6 +223,15 @@ pub fn resolve(config: &Config, mesh: &Mesh, aspect: f64) -> Result<Camera> {
             _ => 0.0,
         };
         let c = std::f64::consts::FRAC_1_SQRT_2 * k;
+        // Parallel: the half-height of the view volume at the target. The
+        // shear stretches the bounding sphere's outline by √(1 + c²).
+        let half_h = if config.auto_fit {
+            let r = radius * (1.0 + c * c).sqrt();
+            if aspect >= 1.0 { r } else { r / aspect }
+        } else {
+            distance * libm::tan(half_fov)
+        } / zoom;
+        let (sx, sy) = (1.0 / (half_h * aspect), 1.0 / half_h);
         // view-space z of the target is -distance; depth behind it = -(z + distance).
         let shear = DMat4::from_cols(
             DVec4::new(1.0, 0.0, 0.0, 0.0),
@@ -304,11 +322,17 @@ mod tests {
         c.elevation = Some(0.0);
         let cam = resolve(&c, &mesh, 1.0).unwrap();
         let d = (cam.eye - cam.target).normalize();
-        assert!((d - DVec3::X).length() < 1e-12);
+        assert!((d + DVec3::Y).length() < 1e-12, "Z-up azimuth 0 looks from -Y: {d}");
         c.azimuth = Some(90.0);
         c.elevation = Some(30.0);
         let d = (resolve(&c, &mesh, 1.0).unwrap().eye - cam.target).normalize();
-        assert!((d - DVec3::new(0.0, 30f64.to_radians().cos(), 0.5)).length() < 1e-12);
+        assert!((d - DVec3::new(30f64.to_radians().cos(), 0.0, 0.5)).length() < 1e-12, "{d}");
+        // Y-up: azimuth 180 looks from +Z.
+        c.up = [0.0, 1.0, 0.0];
+        c.azimuth = Some(180.0);
+        c.elevation = Some(0.0);
+        let d = (resolve(&c, &mesh, 1.0).unwrap().eye - cam.target).normalize();
+        assert!((d - DVec3::Z).length() < 1e-12, "{d}");
     }
 
     #[test]
@@ -321,6 +345,17 @@ mod tests {
         let len = |a: DVec3| (project(&cam, a) - o).truncate().length();
         let (x, y, z) = (len(DVec3::X), len(DVec3::Y), len(DVec3::Z));
         assert!((x - y).abs() < 1e-9 && (y - z).abs() < 1e-9, "{x} {y} {z}");
+    }
+
+    #[test]
+    fn isometric_keeps_the_cameras_quadrant() {
+        let mesh = unit_cube();
+        let mut c = Config::default();
+        c.projection = Projection::Isometric;
+        c.camera = [3.0, 2.0, 2.0];
+        let cam = resolve(&c, &mesh, 1.0).unwrap();
+        let d = (cam.eye - cam.target).normalize();
+        assert!((d - DVec3::ONE.normalize()).length() < 1e-9, "{d}");
     }
 
     #[test]

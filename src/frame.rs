@@ -11,6 +11,7 @@ use crate::camera::{self, Camera};
 use crate::color::decode_rgb;
 use crate::config::{Antialias, Config, OutputFormat, Rgb};
 use crate::geometry::normals::{corner_normals, face_normals, CREASE_DEGREES};
+use crate::geometry::orient::is_inside_out;
 use crate::geometry::Mesh;
 use crate::graph::{FrameSize, Graph};
 use crate::passes::{fxaa, raster, resolve, shade, stroke};
@@ -48,7 +49,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         mesh,
         camera.view_proj_f32(),
         frame,
-        raster::RasterParams { cull_backface: config.cull_backface },
+        raster::RasterParams { cull_backface: config.cull_backface, flip_winding: is_inside_out(mesh) },
     ));
 
     // Colours live in the lighting space: linear when gamma_correction is on.

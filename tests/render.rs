@@ -114,3 +114,16 @@ fn stroke_draws_the_visible_edges_only() {
     assert!(darker > 1500 && darker < 5000, "{darker} darkened pixels");
     assert_eq!(lighter, 0);
 }
+
+#[test]
+fn scratch_rubi_azimuths() {
+    let mesh = model("rubi_blender.ply");
+    for az in [0, 45, 90, 135, 180, 225, 270, 315] {
+        let mut c = Config::default();
+        c.azimuth = Some(az as f64);
+        c.elevation = Some(25.0);
+        c.width = 160;
+        c.height = 160;
+        save(&format!("rubi_{az}"), &image(&mesh, &c));
+    }
+}

@@ -3,5 +3,6 @@
 pub mod measure;
 pub mod mesh;
 pub mod normals;
+pub mod orient;
 
 pub use mesh::{Mesh, MeshBuilder};

@@ -20,7 +20,8 @@ use crate::graph::{Format, FrameSize, Graph, PlaneId, Scope, TILE};
 
 /// No triangle covers the sample.
 pub const NONE: u32 = u32::MAX;
-/// Set in a sub-triangle's `source` when the original triangle faces away.
+/// Set in a sub-triangle's `source` when the original triangle's wound
+/// normal faces away from the viewer (the shader flips it).
 pub const BACK_FACING: u32 = 1 << 31;
 
 /// `clip_ref` of a sub-triangle that is its original triangle.
@@ -39,6 +40,8 @@ const GUARD: f32 = 2.0;
 pub struct RasterParams {
     /// Drop triangles that face away from the camera.
     pub cull_backface: bool,
+    /// The mesh is wound clockwise seen from outside: swap front and back.
+    pub flip_winding: bool,
 }
 
 /// The screen-space triangles of a frame, binned per tile. Structure of
@@ -163,12 +166,14 @@ impl Setup {
         if area == 0 {
             return;
         }
+        // `back`: the wound normal faces away from the viewer (the shader
+        // flips it); culling asks whether the *outside* faces away.
         let back = area > 0;
-        if back && params.cull_backface {
+        if back != params.flip_winding && params.cull_backface {
             return;
         }
-        // Rasterization wants positive area: swap two vertices of front faces.
-        let swapped = !back;
+        // Rasterization wants positive area: swap two vertices otherwise.
+        let swapped = area < 0;
         let order = if swapped { [0usize, 2, 1] } else { [0, 1, 2] };
         let xs = order.map(|k| x[k]);
         let ys = order.map(|k| y[k]);
@@ -475,7 +480,7 @@ mod tests {
     }
 
     fn raster(mesh: &Mesh, frame: FrameSize, cull: bool) -> (Setup, Vec<u32>) {
-        let setup = Setup::new(mesh, Mat4::IDENTITY, frame, RasterParams { cull_backface: cull });
+        let setup = Setup::new(mesh, Mat4::IDENTITY, frame, RasterParams { cull_backface: cull, flip_winding: false });
         let (sw, sh) = frame.samples();
         let mut img = vec![NONE; (sw * sh) as usize];
         for ty in 0..frame.tiles_y() {

@@ -1,0 +1,134 @@
+//! Snapshots per pass: the plan of each reference config, a digest of every
+//! intermediate plane, and a small PNG per config for review.
+//!
+//! Digests are exact (renders are deterministic); the review PNGs under
+//! `tests/snapshots/review/` are compared with a tolerance of 2/255 so that
+//! a reviewed picture stays the reference. Set `MAQUETTE_UPDATE_REVIEW=1` to
+//! rewrite them (then look at them before committing).
+
+use maquette::config::Config;
+use maquette::graph::{Buffer, PlaneView};
+use maquette::io::{load, ModelFormat};
+use maquette::render::render_observed;
+use serde_json::json;
+
+/// The reference's examples covered by the engine, shrunk to 96 px.
+fn cases() -> Vec<(&'static str, &'static str, serde_json::Value)> {
+    let proj = |p: &str| json!({"camera": [3, 2, 2], "stroke": {"color": "#111111", "width": 1.0}, "projection": p});
+    vec![
+        ("quickstart", "cube.stl", json!({})),
+        ("color", "cube.stl", json!({"color": "#c0ffee"})),
+        ("background", "cube.stl", json!({"center": [0.5, 0.5, 0.5], "background": "#1a1a2e"})),
+        ("transparent", "cube.stl", json!({"background": null})),
+        ("camera", "teapot.obj", json!({"camera": [0, 0, 10], "up": [0, 1, 0]})),
+        ("spherical", "teapot.obj", json!({"up": [0, 1, 0], "azimuth": 30, "elevation": -10, "distance": 10})),
+        ("fov20", "teapot.obj", json!({"up": [0, 1, 0], "fov": 20})),
+        ("fov10_raw", "teapot.obj", json!({"up": [0, 1, 0], "azimuth": 45, "distance": 30, "auto_fit": false, "fov": 10})),
+        ("zoom_pan", "teapot.obj", json!({"up": [0, 1, 0], "zoom": 1.45, "pan": [-0.12, 0]})),
+        ("perspective", "cube.stl", proj("perspective")),
+        ("orthographic", "cube.stl", proj("orthographic")),
+        ("isometric", "cube.stl", proj("isometric")),
+        ("dimetric", "cube.stl", proj("dimetric")),
+        ("trimetric", "cube.stl", proj("trimetric")),
+        ("military", "cube.stl", proj("military")),
+        ("cabinet", "cube.stl", proj("cabinet")),
+        ("cavalier", "cube.stl", proj("cavalier")),
+        ("hemisphere", "bunny.obj", json!({"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "specular": 0.3,
+            "ambient": {"intensity": 0.4, "sky": "#8899cc", "ground": "#443322"}})),
+        ("flat", "bunny.obj", json!({"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "smooth": false})),
+        ("specular", "bunny.obj", json!({"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "specular": 0.6, "shininess": 32})),
+        ("no_gamma", "bunny.obj", json!({"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "gamma_correction": false})),
+        ("ssaa2", "bunny.obj", json!({"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "antialias": 2})),
+        ("no_aa", "bunny.obj", json!({"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "antialias": 0})),
+        ("colored_stl", "colored_cube.stl", json!({"projection": "isometric"})),
+        ("rubi_ply", "rubi_blender.ply", json!({"azimuth": 45, "elevation": 25, "distance": 8.7})),
+    ]
+}
+
+fn model(name: &str) -> maquette::geometry::Mesh {
+    let path = format!("{}/../shared/models/{name}", env!("CARGO_MANIFEST_DIR"));
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    load(ModelFormat::from_path(name).expect("extension"), &bytes).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn config(options: &serde_json::Value) -> Config {
+    let mut o = options.clone();
+    o["width"] = json!(96);
+    o["height"] = json!(96);
+    Config::from_value(&o).unwrap_or_else(|e| panic!("{options}: {e}"))
+}
+
+/// FNV-1a over the plane's quantised samples (f32 to 1/1024, so digests
+/// read as values, not bit patterns).
+fn digest(view: &PlaneView) -> String {
+    let mut out = format!("{} {}x{}", view.desc.name, view.width, view.height);
+    for (c, buf) in view.channels.iter().enumerate() {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+            }
+        };
+        let (mut lo, mut hi, mut sum, mut n, mut nonfinite) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize, 0usize);
+        let mut stat = |x: f64| {
+            if x.is_finite() {
+                lo = lo.min(x);
+                hi = hi.max(x);
+                sum += x;
+                n += 1;
+            } else {
+                nonfinite += 1;
+            }
+        };
+        match buf {
+            Buffer::F32(v) => v.iter().for_each(|&x| {
+                stat(x as f64);
+                eat(if x.is_finite() { (x as f64 * 1024.0).round() as i64 as u64 } else { u64::MAX });
+            }),
+            Buffer::U32(v) => v.iter().for_each(|&x| {
+                // u32::MAX is "no triangle": counted as empty.
+                stat(if x != u32::MAX { x as f64 } else { f64::NAN });
+                eat(x as u64);
+            }),
+            Buffer::Rgba8(v) => v.iter().for_each(|&x| {
+                stat(x as f64);
+                eat(x as u64);
+            }),
+        }
+        let mean = if n > 0 { sum / n as f64 } else { 0.0 };
+        let (lo, hi) = if n > 0 { (lo, hi) } else { (0.0, 0.0) };
+        out += &format!("\n  ch{c}: min {lo:.4} max {hi:.4} mean {mean:.4} empty {nonfinite} hash {h:016x}");
+    }
+    out
+}
+
+fn review(name: &str, img: &maquette::Image) {
+    let dir = format!("{}/tests/snapshots/review", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{dir}/{name}.png");
+    let update = std::env::var("MAQUETTE_UPDATE_REVIEW").is_ok();
+    if update || !std::path::Path::new(&path).exists() {
+        std::fs::create_dir_all(&dir).expect("review dir");
+        image::save_buffer(&path, &img.rgba, img.width, img.height, image::ColorType::Rgba8).expect("write review png");
+        assert!(update || std::env::var("CI").is_err(), "{path} is missing: run the tests locally and review it");
+        return;
+    }
+    let want = image::open(&path).expect("read review png").to_rgba8();
+    assert_eq!((want.width(), want.height()), (img.width, img.height), "{name}: size changed");
+    let worst = want.as_raw().iter().zip(&img.rgba).map(|(a, b)| (*a as i32 - *b as i32).abs()).max().unwrap_or(0);
+    assert!(worst <= 2, "{name}: differs from the reviewed picture by {worst}/255 ({path})");
+}
+
+#[test]
+fn plans_and_plane_digests_of_the_reference_configs() {
+    let mut meshes = std::collections::BTreeMap::new();
+    for (name, file, options) in cases() {
+        let mesh = meshes.entry(file).or_insert_with(|| model(file));
+        let config = config(&options);
+        let plan = maquette::frame::build(mesh, &config).and_then(|f| f.graph.compile()).expect("plan");
+        insta::assert_snapshot!(format!("plan_{name}"), plan.to_string());
+        let mut digests = Vec::new();
+        let out = render_observed(mesh, &config, &mut |v: &PlaneView| digests.push(digest(v))).expect("render");
+        insta::assert_snapshot!(format!("planes_{name}"), digests.join("\n"));
+        review(name, &out.into_image().expect("raster"));
+    }
+}
