@@ -1,0 +1,530 @@
+//! `maquette bench`: the fixed suite natively (one thread, all threads) and as the wasm plugin in wasmi (fuel, ms, memory).
+//!
+//! Native figures are wall-clock medians of a render of the already parsed
+//! model (`maquette::render`, which includes building the frame: normals,
+//! binning, ...); the parse is timed on its own. Wasm figures come from
+//! `typst/maquette.wasm` run by [`maquette::wasm_runner`], as Typst runs it:
+//! fuel is wasmi's instruction count (deterministic, the figure to compare),
+//! ms is wall time. Each cold call gets a fresh plugin instance, so linear
+//! memory after the call is that render's peak.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde_json::{json, Map, Value};
+
+use maquette::config::Config;
+use maquette::geometry::Mesh;
+use maquette::wasm_runner::{Call, WasmPlugin};
+use maquette::{Error, ModelFormat, Output, Result};
+
+use super::args::BenchArgs;
+use super::meshes;
+
+/// One render of the suite.
+struct Case {
+    name: String,
+    /// File name of the model in `../shared/models`, or the generated torus.
+    model: Model,
+    options: Map<String, Value>,
+    /// Heavy cases run fewer times.
+    heavy: bool,
+}
+
+#[derive(Clone, Copy)]
+enum Model {
+    File(&'static str),
+    /// The generated 1,000,000-triangle torus (1000 × 500 quads).
+    Torus,
+}
+
+/// The torus's tessellation: 1000 × 500 quads, 1,000,000 triangles.
+const TORUS: (u32, u32) = (1000, 500);
+
+fn suite() -> Vec<Case> {
+    let y_up = |mut o: Map<String, Value>| {
+        o.insert("up".into(), json!([0, 1, 0]));
+        o
+    };
+    let opts = |pairs: &[(&str, Value)]| -> Map<String, Value> {
+        pairs
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.clone()))
+            .collect()
+    };
+    let case = |name: &str, model, options, heavy| Case {
+        name: name.to_string(),
+        model,
+        options,
+        heavy,
+    };
+    let bunny = Model::File("bunny.obj");
+    vec![
+        case(
+            "bunny 500² (default: FXAA, aa 1)",
+            bunny,
+            y_up(Map::new()),
+            false,
+        ),
+        case(
+            "teapot 500²",
+            Model::File("teapot.obj"),
+            y_up(Map::new()),
+            false,
+        ),
+        case(
+            "brain_skull 500²",
+            Model::File("brain_skull.obj"),
+            Map::new(),
+            false,
+        ),
+        case("cube.stl 500²", Model::File("cube.stl"), Map::new(), false),
+        case(
+            "rubi_blender.ply 500²",
+            Model::File("rubi_blender.ply"),
+            Map::new(),
+            false,
+        ),
+        case(
+            "bunny 500² aa 0",
+            bunny,
+            y_up(opts(&[("antialias", json!(0))])),
+            false,
+        ),
+        case(
+            "bunny 500² aa 2",
+            bunny,
+            y_up(opts(&[("antialias", json!(2))])),
+            false,
+        ),
+        case(
+            "bunny 500² aa 4",
+            bunny,
+            y_up(opts(&[("antialias", json!(4))])),
+            false,
+        ),
+        case(
+            "bunny 2000² (FXAA)",
+            bunny,
+            y_up(opts(&[("width", json!(2000)), ("height", json!(2000))])),
+            true,
+        ),
+        case(
+            "bunny 2000² aa 4",
+            bunny,
+            y_up(opts(&[
+                ("width", json!(2000)),
+                ("height", json!(2000)),
+                ("antialias", json!(4)),
+            ])),
+            true,
+        ),
+        case("torus 1M triangles 500²", Model::Torus, Map::new(), true),
+    ]
+}
+
+/// What one case measured.
+#[derive(Default)]
+struct Row {
+    name: String,
+    triangles: usize,
+    parse_ms: f64,
+    one_thread_ms: f64,
+    all_threads_ms: f64,
+    /// Native one-thread and all-thread renders gave the same bytes.
+    threads_agree: bool,
+    wasm: Option<WasmRow>,
+}
+
+struct WasmRow {
+    /// Parse + render on a fresh instance.
+    cold_fuel: u64,
+    cold_ms: f64,
+    /// Render only: fuel and how it was obtained.
+    render_fuel: u64,
+    render_via: &'static str,
+    /// `info` on a fresh instance: parse + measurements.
+    info_fuel: u64,
+    memory_bytes: usize,
+    /// The plugin's pixels equal the native render's.
+    same_as_native: bool,
+}
+
+/// The repository root: where this binary was built, else the current directory.
+fn repo_root() -> PathBuf {
+    let built = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if built.join("Cargo.toml").is_file() {
+        return built.to_path_buf();
+    }
+    std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."))
+}
+
+fn models_dir(root: &Path) -> Result<PathBuf> {
+    let candidates = [root.join("../shared/models"), root.join("shared/models")];
+    candidates
+        .iter()
+        .find(|dir| dir.join("bunny.obj").is_file())
+        .cloned()
+        .ok_or_else(|| {
+            Error::new(format!(
+                "cannot find the benchmark models: looked for bunny.obj in {}",
+                candidates
+                    .iter()
+                    .map(|d| d.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            ))
+        })
+}
+
+/// The model's format and bytes, as the plugin gets them.
+fn model_bytes(
+    model: Model,
+    dir: &Path,
+    torus: &mut Option<Vec<u8>>,
+) -> Result<(ModelFormat, Vec<u8>)> {
+    match model {
+        Model::File(name) => {
+            let path = dir.join(name);
+            let format = ModelFormat::from_path(name)
+                .ok_or_else(|| Error::new(format!("{name}: unknown model format")))?;
+            let bytes = std::fs::read(&path)
+                .map_err(|err| Error::new(format!("cannot read {}: {err}", path.display())))?;
+            Ok((format, bytes))
+        }
+        Model::Torus => {
+            let bytes = torus.get_or_insert_with(|| meshes::torus_stl(TORUS.0, TORUS.1));
+            Ok((ModelFormat::Stl, bytes.clone()))
+        }
+    }
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    match xs.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => xs[n / 2],
+        n => 0.5 * (xs[n / 2 - 1] + xs[n / 2]),
+    }
+}
+
+/// Median wall time of `runs` calls of `f`, after one untimed warm-up call.
+fn time_ms<T>(runs: usize, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
+    let mut last = f()?;
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        last = f()?;
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok((median(times), last))
+}
+
+fn pixels(output: Output) -> Result<Vec<u8>> {
+    match output {
+        Output::Raster(image) => Ok(image.rgba),
+        Output::Svg(_) => maquette::bail!("the benchmark renders raster images, got SVG"),
+    }
+}
+
+fn measure_native(
+    case: &Case,
+    mesh: &Mesh,
+    config: &Config,
+    runs: usize,
+    pool: &rayon::ThreadPool,
+) -> Result<(f64, f64, bool, Vec<u8>)> {
+    let render = || maquette::render(mesh, config).and_then(pixels);
+    let (one_ms, one_px) = pool.install(|| time_ms(runs, render))?;
+    let (all_ms, all_px) = time_ms(runs, render)?;
+    let agree = one_px == all_px;
+    if !agree {
+        eprintln!(
+            "warning: {}: one thread and all threads rendered different bytes",
+            case.name
+        );
+    }
+    Ok((one_ms, all_ms, agree, all_px))
+}
+
+/// One call on a fresh plugin instance.
+fn cold_call(wasm: &[u8], function: &str, args: &[&[u8]]) -> Result<(WasmPlugin, Call)> {
+    let mut plugin = WasmPlugin::load(wasm)?;
+    let call = plugin.call(function, args)?;
+    Ok((plugin, call))
+}
+
+fn measure_wasm(
+    wasm: &[u8],
+    format: ModelFormat,
+    bytes: &[u8],
+    options: &str,
+    runs: usize,
+    native: &[u8],
+) -> Result<WasmRow> {
+    let format_name = format.name().to_ascii_lowercase();
+    let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
+
+    let mut cold_ms = Vec::new();
+    let mut first: Option<(WasmPlugin, Call)> = None;
+    for _ in 0..runs.max(1) {
+        let (plugin, call) = cold_call(wasm, "render", &args)?;
+        cold_ms.push(call.wall.as_secs_f64() * 1e3);
+        first.get_or_insert((plugin, call));
+    }
+    let Some((mut plugin, cold)) = first else {
+        maquette::bail!("no wasm run");
+    };
+    let (cold_fuel, memory_bytes) = (cold.fuel, cold.memory_bytes);
+    let answer = cold.into_result()?;
+    // The answer is "RGBA", width, height (u32 LE), then the pixels.
+    let same_as_native = answer.get(12..) == Some(native);
+
+    // A second render on the same instance: render only if the plugin caches
+    // parsed models, the same cost again if it does not.
+    let warm = plugin.call("render", &args)?;
+    let warm_fuel = warm.fuel;
+    warm.into_result()?;
+    let (_, info) = cold_call(wasm, "info", &args)?;
+    let info_fuel = info.fuel;
+    info.into_result()?;
+
+    let (render_fuel, render_via) = if (warm_fuel as f64) < 0.9 * cold_fuel as f64 {
+        (warm_fuel, "cached")
+    } else {
+        (cold_fuel.saturating_sub(info_fuel), "minus info")
+    };
+    Ok(WasmRow {
+        cold_fuel,
+        cold_ms: median(cold_ms),
+        render_fuel,
+        render_via,
+        info_fuel,
+        memory_bytes,
+        same_as_native,
+    })
+}
+
+/// Run the suite and print (and write) the table.
+pub fn run(args: &BenchArgs) -> Result<String> {
+    let root = repo_root();
+    let dir = models_dir(&root)?;
+    let runs = args.runs.unwrap_or(if args.quick { 3 } else { 7 });
+    let heavy_runs = if args.quick { 1 } else { runs.min(3) };
+    let wasm_runs = if args.quick { 1 } else { 3 };
+    let wasm_path = args
+        .wasm
+        .as_ref()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("typst/maquette.wasm"));
+    let wasm = match std::fs::read(&wasm_path) {
+        Ok(bytes) => Some(bytes),
+        Err(err) if args.wasm.is_some() => {
+            maquette::bail!("cannot read the plugin {}: {err}", wasm_path.display())
+        }
+        Err(_) => {
+            eprintln!(
+                "note: no plugin at {}: wasm columns left empty (build it with `bash scripts/build.sh wasm`)",
+                wasm_path.display()
+            );
+            None
+        }
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|err| Error::new(format!("cannot make a one-thread pool: {err}")))?;
+    let threads = rayon::current_num_threads();
+
+    let mut torus = None;
+    let mut rows = Vec::new();
+    for case in suite() {
+        if let Some(only) = &args.only {
+            if !case.name.contains(only.as_str()) {
+                continue;
+            }
+        }
+        eprintln!("bench: {}", case.name);
+        let n = if case.heavy { heavy_runs } else { runs };
+        let (format, bytes) = model_bytes(case.model, &dir, &mut torus)?;
+        let label = |err: Error| err.context(&case.name);
+        let (parse_ms, mesh) = one
+            .install(|| time_ms(n, || maquette::io::load(format, &bytes)))
+            .map_err(label)?;
+        let options = Value::Object(case.options.clone());
+        let config = Config::from_value(&options).map_err(label)?;
+        let (one_ms, all_ms, agree, native_px) =
+            measure_native(&case, &mesh, &config, n, &one).map_err(label)?;
+        let wasm_row = match &wasm {
+            Some(wasm) => Some(
+                measure_wasm(
+                    wasm,
+                    format,
+                    &bytes,
+                    &options.to_string(),
+                    if case.heavy { 1 } else { wasm_runs },
+                    &native_px,
+                )
+                .map_err(label)?,
+            ),
+            None => None,
+        };
+        rows.push(Row {
+            name: case.name.clone(),
+            triangles: mesh.triangle_count(),
+            parse_ms,
+            one_thread_ms: one_ms,
+            all_threads_ms: all_ms,
+            threads_agree: agree,
+            wasm: wasm_row,
+        });
+    }
+
+    let report = table(
+        &rows,
+        runs,
+        heavy_runs,
+        threads,
+        wasm.as_ref().map(|_| wasm_path.as_path()),
+    );
+    let out = args
+        .out
+        .as_ref()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("bench/results.md"));
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent)
+            .map_err(|err| Error::new(format!("cannot create {}: {err}", parent.display())))?;
+    }
+    std::fs::write(&out, &report)
+        .map_err(|err| Error::new(format!("cannot write {}: {err}", out.display())))?;
+    eprintln!("wrote {}", out.display());
+    Ok(report)
+}
+
+fn mfuel(fuel: u64) -> String {
+    format!("{:.1}", fuel as f64 / 1e6)
+}
+
+fn table(
+    rows: &[Row],
+    runs: usize,
+    heavy_runs: usize,
+    threads: usize,
+    wasm: Option<&Path>,
+) -> String {
+    let mut s = String::new();
+    s.push_str("# maquette bench\n\n");
+    s.push_str(&format!(
+        "Native: median of {runs} runs ({heavy_runs} for 2000² and 1M triangles) after a warm-up; \
+         1T = one rayon thread, {threads}T = all threads of this machine; render of the parsed model \
+         (frame build included); parse timed separately on one thread.\n"
+    ));
+    match wasm {
+        Some(path) => s.push_str(&format!(
+            "Wasm: `{}` in wasmi; fuel in millions of units; each parse+render on a fresh instance. \
+             \"render\" is the second render on the same instance when the plugin caches the parsed \
+             model (`cached`), otherwise parse+render minus `info` (parse + measurements) on a \
+             fresh instance (`minus info`, an estimate). Memory: linear memory after the cold call \
+             (its peak). \"=\" says whether the bytes equal the native render.\n\n",
+            path.display()
+        )),
+        None => s.push_str("Wasm: not measured (no plugin built).\n\n"),
+    }
+    s.push_str(&format!(
+        "| case | triangles | parse ms | 1T ms | {threads}T ms | wasm parse+render Mfuel | wasm ms | wasm render Mfuel | via | wasm info Mfuel | wasm MiB | = |\n"
+    ));
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n");
+    for r in rows {
+        let mut line = format!(
+            "| {} | {} | {:.1} | {:.1} | {:.1}{} ",
+            r.name,
+            r.triangles,
+            r.parse_ms,
+            r.one_thread_ms,
+            r.all_threads_ms,
+            if r.threads_agree {
+                ""
+            } else {
+                " (bytes differ!)"
+            }
+        );
+        match &r.wasm {
+            Some(w) => line.push_str(&format!(
+                "| {} | {:.0} | {} | {} | {} | {:.1} | {} |",
+                mfuel(w.cold_fuel),
+                w.cold_ms,
+                mfuel(w.render_fuel),
+                w.render_via,
+                mfuel(w.info_fuel),
+                w.memory_bytes as f64 / (1024.0 * 1024.0),
+                if w.same_as_native { "yes" } else { "NO" }
+            )),
+            None => line.push_str("| | | | | | | |"),
+        }
+        s.push_str(&line);
+        s.push('\n');
+    }
+    s.push_str(&targets(rows));
+    s
+}
+
+/// The issue's targets, checked against the rows that measure them.
+fn targets(rows: &[Row]) -> String {
+    let find = |prefix: &str| rows.iter().find(|r| r.name.starts_with(prefix));
+    let bunny = find("bunny 500² (default");
+    let big = find("bunny 2000² (FXAA)");
+    let big_aa4 = find("bunny 2000² aa 4");
+    let torus = find("torus");
+    let mut checks: Vec<(String, Option<(f64, f64)>)> = Vec::new();
+    let wasm = |r: Option<&Row>, f: fn(&WasmRow) -> f64| r.and_then(|r| r.wasm.as_ref()).map(f);
+    let mut check = |what: &str, got: Option<f64>, limit: f64| {
+        checks.push((what.to_string(), got.map(|g| (g, limit))))
+    };
+    check(
+        "wasm bunny 500² parse+render, Mfuel ≤ 25",
+        wasm(bunny, |w| w.cold_fuel as f64 / 1e6),
+        25.0,
+    );
+    check(
+        "wasm bunny 500² parse+render, ms ≤ 35",
+        wasm(bunny, |w| w.cold_ms),
+        35.0,
+    );
+    check(
+        "wasm bunny 500² render only, Mfuel ≤ 12",
+        wasm(bunny, |w| w.render_fuel as f64 / 1e6),
+        12.0,
+    );
+    check(
+        "wasm bunny 2000² parse+render, Mfuel ≤ 100",
+        wasm(big, |w| w.cold_fuel as f64 / 1e6),
+        100.0,
+    );
+    check(
+        "native 1T bunny 500², ms ≤ 5",
+        bunny.map(|r| r.one_thread_ms),
+        5.0,
+    );
+    check(
+        "native 1T 1M triangles 500², ms ≤ 60",
+        torus.map(|r| r.one_thread_ms),
+        60.0,
+    );
+    check(
+        "wasm bunny 2000² aa 4 peak memory, MiB < 64",
+        wasm(big_aa4, |w| w.memory_bytes as f64 / (1024.0 * 1024.0)),
+        64.0,
+    );
+    let mut s = String::from("\n| target | measured | met |\n|---|---:|---|\n");
+    for (what, got) in checks {
+        match got {
+            Some((g, limit)) => s.push_str(&format!(
+                "| {what} | {g:.1} | {} |\n",
+                if g <= limit { "yes" } else { "no" }
+            )),
+            None => s.push_str(&format!("| {what} | — | not measured |\n")),
+        }
+    }
+    s
+}
