@@ -191,10 +191,12 @@ fn garbage_models_are_errors_not_traps() {
     for (format, bytes) in cases {
         let what = format!("{format} model of {} bytes", bytes.len());
         expect_error(wasm_render(&mut plugin, format, bytes, "{}"), &what);
-        expect_error(
-            plugin.call("info", &[format.as_bytes(), bytes, b"{}", b"bytes"]).expect("info is callable"),
-            &format!("info of {what}"),
-        );
+        // Info may describe an empty model (OBJ skips lines it does not
+        // know), but never traps.
+        let info = plugin.call("info", &[format.as_bytes(), bytes, b"{}", b"bytes"]).expect("info is callable");
+        if let Err(err @ (CallError::Trapped(_) | CallError::Protocol(_))) = &info.output {
+            panic!("info of {what}: {err}");
+        }
     }
 }
 

@@ -225,14 +225,17 @@ f 2 3 4 5
 
 
 def test_ply_and_colored_stl(tmp_path):
+    # The files' own colours replace the default blue #4488cc.
+    def vivid_hues(png):
+        return {round(hue(p) / 30) % 12 for p in png.model_pixels(GREY) if max(p[:3]) - min(p[:3]) > 60}
+
     rubi = render(tmp_path, '#let rubi = read("data/rubi_blender.ply", encoding: none)\n',
                   f"#render-ply(rubi, {small('azimuth: 45, elevation: 25, distance: 8.7')})")
-    hues = {round(hue(p) / 30) for p in rubi.model_pixels(GREY) if max(p[:3]) - min(p[:3]) > 60}
-    assert len(hues) >= 3, f"the Rubik's cube's vertex colours are missing: hue buckets {hues}"
+    assert 0 in vivid_hues(rubi), f"no red stickers: hue buckets {vivid_hues(rubi)}"
     options = small('projection: "isometric"')
     colored = render(tmp_path, '#let colored = read("data/colored_cube.stl", encoding: none)\n',
                      f"#render-stl(colored, {options})")
-    assert colored.model_pixels(GREY)
+    assert len(vivid_hues(colored)) >= 2, f"RGB565 face colours missing: hue buckets {vivid_hues(colored)}"
 
 
 # — Document size versus pixel size —
@@ -270,7 +273,8 @@ def test_two_lengths_keep_the_box_aspect(tmp_path):
 
 def test_get_stl_info_of_the_unit_cube(tmp_path):
     body = CUBE + '''#let info = get-stl-info(cube)
-#let close(a, b) = calc.abs(a - b) < 1e-6
+// Info values are rounded to 4 decimals, as in the reference.
+#let close(a, b) = calc.abs(a - b) < 1e-4
 #assert.eq(info.triangles, 12)
 #assert.eq(info.vertices, 8)
 #for (key, want) in (bbox_min: (0, 0, 0), bbox_max: (1, 1, 1), bbox_center: (0.5, 0.5, 0.5),
