@@ -15,7 +15,7 @@ use serde_json::{json, Map, Value};
 
 use maquette::config::Config;
 use maquette::geometry::Mesh;
-use maquette::wasm_runner::{Call, WasmPlugin};
+use maquette::wasm_runner::WasmPlugin;
 use maquette::{Error, ModelFormat, Output, Result};
 
 use super::args::BenchArgs;
@@ -137,17 +137,20 @@ struct Row {
 }
 
 struct WasmRow {
-    /// Parse + render on a fresh instance.
+    /// The first call on a fresh instance: parse + render + lazy translation.
+    first_fuel: u64,
+    /// Parse + render (a later call, when the plugin does not cache).
     cold_fuel: u64,
     cold_ms: f64,
     /// Render only: fuel and how it was obtained.
     render_fuel: u64,
     render_via: &'static str,
-    /// `info` on a fresh instance: parse + measurements.
+    /// `info`: parse + measurements.
     info_fuel: u64,
+    /// Linear memory after all calls: the peak of this model and config.
     memory_bytes: usize,
-    /// The plugin's pixels equal the native render's.
-    same_as_native: bool,
+    /// Pixels where the plugin's image differs from the native render.
+    differing: usize,
 }
 
 /// The repository root: where this binary was built, else the current directory.
@@ -247,13 +250,9 @@ fn measure_native(
     Ok((one_ms, all_ms, agree, all_px))
 }
 
-/// One call on a fresh plugin instance.
-fn cold_call(wasm: &[u8], function: &str, args: &[&[u8]]) -> Result<(WasmPlugin, Call)> {
-    let mut plugin = WasmPlugin::load(wasm)?;
-    let call = plugin.call(function, args)?;
-    Ok((plugin, call))
-}
-
+/// The plugin on a fresh instance: a first render (which also pays wasmi's
+/// lazy translation of the functions it reaches), `runs` timed renders on the
+/// same instance, then `info` on it.
 fn measure_wasm(
     wasm: &[u8],
     format: ModelFormat,
@@ -264,44 +263,49 @@ fn measure_wasm(
 ) -> Result<WasmRow> {
     let format_name = format.name().to_ascii_lowercase();
     let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
+    let mut plugin = WasmPlugin::load(wasm)?;
 
-    let mut cold_ms = Vec::new();
-    let mut first: Option<(WasmPlugin, Call)> = None;
-    for _ in 0..runs.max(1) {
-        let (plugin, call) = cold_call(wasm, "render", &args)?;
-        cold_ms.push(call.wall.as_secs_f64() * 1e3);
-        first.get_or_insert((plugin, call));
-    }
-    let Some((mut plugin, cold)) = first else {
-        maquette::bail!("no wasm run");
-    };
-    let (cold_fuel, memory_bytes) = (cold.fuel, cold.memory_bytes);
-    let answer = cold.into_result()?;
+    let first = plugin.call("render", &args)?;
+    let first_fuel = first.fuel;
+    let answer = first.into_result()?;
     // The answer is "RGBA", width, height (u32 LE), then the pixels.
-    let same_as_native = answer.get(12..) == Some(native);
+    let pixels = answer.get(12..).unwrap_or_default();
+    let differing = pixels
+        .chunks(4)
+        .zip(native.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count()
+        + pixels.len().abs_diff(native.len()) / 4;
 
-    // A second render on the same instance: render only if the plugin caches
-    // parsed models, the same cost again if it does not.
-    let warm = plugin.call("render", &args)?;
-    let warm_fuel = warm.fuel;
-    warm.into_result()?;
-    let (_, info) = cold_call(wasm, "info", &args)?;
+    let mut warm_fuel = 0;
+    let mut warm_ms = Vec::new();
+    for _ in 0..runs.max(1) {
+        let call = plugin.call("render", &args)?;
+        warm_fuel = call.fuel;
+        warm_ms.push(call.wall.as_secs_f64() * 1e3);
+        call.into_result()?;
+    }
+    let info = plugin.call("info", &args)?;
     let info_fuel = info.fuel;
+    let memory_bytes = info.memory_bytes;
     info.into_result()?;
 
-    let (render_fuel, render_via) = if (warm_fuel as f64) < 0.9 * cold_fuel as f64 {
-        (warm_fuel, "cached")
+    // A render much cheaper than the first means the plugin cached the parsed model.
+    let cached = (warm_fuel as f64) < 0.9 * first_fuel as f64;
+    let (cold_fuel, render_fuel, render_via) = if cached {
+        (first_fuel, warm_fuel, "cached")
     } else {
-        (cold_fuel.saturating_sub(info_fuel), "minus info")
+        (warm_fuel, warm_fuel.saturating_sub(info_fuel), "minus info")
     };
     Ok(WasmRow {
+        first_fuel,
         cold_fuel,
-        cold_ms: median(cold_ms),
+        cold_ms: median(warm_ms),
         render_fuel,
         render_via,
         info_fuel,
         memory_bytes,
-        same_as_native,
+        differing,
     })
 }
 
@@ -422,19 +426,24 @@ fn table(
     ));
     match wasm {
         Some(path) => s.push_str(&format!(
-            "Wasm: `{}` in wasmi; fuel in millions of units; each parse+render on a fresh instance. \
-             \"render\" is the second render on the same instance when the plugin caches the parsed \
-             model (`cached`), otherwise parse+render minus `info` (parse + measurements) on a \
-             fresh instance (`minus info`, an estimate). Memory: linear memory after the cold call \
-             (its peak). \"=\" says whether the bytes equal the native render.\n\n",
+            "Wasm: `{}` in wasmi 2, one fresh instance per case. Fuel in millions: wasmi 2 charges \
+             1 per Wasm operator (`local.get` and `i32.const` included; `nop`, `block`, `end` free) \
+             and 1 per 64 bytes moved by bulk memory operations. *1st call*: the first render on the \
+             instance, which also pays wasmi's lazy translation of the functions it reaches. \
+             *parse+render* and *ms*: the later renders (ms = median wall time); *render*: a render \
+             of the already parsed model, which is the later render itself if the plugin caches \
+             parsed models (`cached`) or else, as the plugin has no parse-only entry point, \
+             parse+render minus `info` (parse + measurements: `minus info`, an estimate slightly \
+             low by the cost of the measurements). *MiB*: linear memory after all calls (the peak). \
+             *= native*: pixels that differ from the native render.\n\n",
             path.display()
         )),
         None => s.push_str("Wasm: not measured (no plugin built).\n\n"),
     }
     s.push_str(&format!(
-        "| case | triangles | parse ms | 1T ms | {threads}T ms | wasm parse+render Mfuel | wasm ms | wasm render Mfuel | via | wasm info Mfuel | wasm MiB | = |\n"
+        "| case | triangles | parse ms | 1T ms | {threads}T ms | wasm 1st call Mfuel | wasm parse+render Mfuel | wasm ms | wasm render Mfuel | via | wasm info Mfuel | wasm MiB | = native |\n"
     ));
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n");
     for r in rows {
         let mut line = format!(
             "| {} | {} | {:.1} | {:.1} | {:.1}{} ",
@@ -446,21 +455,26 @@ fn table(
             if r.threads_agree {
                 ""
             } else {
-                " (bytes differ!)"
+                " (≠ 1T bytes!)"
             }
         );
         match &r.wasm {
             Some(w) => line.push_str(&format!(
-                "| {} | {:.0} | {} | {} | {} | {:.1} | {} |",
+                "| {} | {} | {:.0} | {} | {} | {} | {:.1} | {} |",
+                mfuel(w.first_fuel),
                 mfuel(w.cold_fuel),
                 w.cold_ms,
                 mfuel(w.render_fuel),
                 w.render_via,
                 mfuel(w.info_fuel),
                 w.memory_bytes as f64 / (1024.0 * 1024.0),
-                if w.same_as_native { "yes" } else { "NO" }
+                if w.differing == 0 {
+                    "yes".to_string()
+                } else {
+                    format!("NO: {} px differ", w.differing)
+                }
             )),
-            None => line.push_str("| | | | | | | |"),
+            None => line.push_str("| | | | | | | | |"),
         }
         s.push_str(&line);
         s.push('\n');
