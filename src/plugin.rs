@@ -15,6 +15,9 @@
 //!
 //! `info` answers with the info dictionary as a JSON object.
 //!
+//! A parsed model stays cached in the instance (bounded, keyed by its bytes),
+//! so rendering one file several times in a document parses it once.
+//!
 //! Every failure is an `Err(String)` with the library's message, which Typst
 //! shows as "plugin errored with: …". Nothing here panics: a panic would be a
 //! wasm trap, which Typst reports without our message.
@@ -25,6 +28,10 @@
 // Off wasm32 the entry points are plain functions nothing calls.
 #![cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 
+use std::cell::RefCell;
+
+use crate::config::Config;
+use crate::geometry::Mesh;
 use crate::{ModelFormat, Output};
 
 #[cfg(target_arch = "wasm32")]
@@ -39,18 +46,115 @@ const TAG_SVG: &[u8; 4] = b"SVG ";
 #[cfg_attr(target_arch = "wasm32", wasm_minimal_protocol::wasm_func)]
 fn render(format: &[u8], model: &[u8], config: &[u8], source: &[u8]) -> Result<Vec<u8>, String> {
     let request = Request::parse(format, config, source)?;
-    let output = crate::render_model(request.format, model, request.config)
-        .map_err(|err| request.explain(err, model))?;
-    Ok(encode(output))
+    // As `render_model`: the options first, then the model.
+    let config = Config::from_json(request.config).map_err(|err| err.to_string())?;
+    with_mesh(&request, model, |mesh| crate::render(mesh, &config)).map(encode)
 }
 
 /// The info dictionary of the model (with the options' resolved camera) as JSON.
 #[cfg_attr(target_arch = "wasm32", wasm_minimal_protocol::wasm_func)]
 fn info(format: &[u8], model: &[u8], config: &[u8], source: &[u8]) -> Result<Vec<u8>, String> {
     let request = Request::parse(format, config, source)?;
-    crate::info::info_json(request.format, model, request.config)
-        .map(String::into_bytes)
-        .map_err(|err| request.explain(err, model))
+    // As `info::info_json`: info does not render, so options of features not
+    // built yet are accepted (tests/wasm.rs checks the two stay equal).
+    let config = Config::parse_json(request.config).map_err(|err| err.to_string())?;
+    with_mesh(&request, model, |mesh| crate::info::info(mesh, &config))
+        .map(|info| serde_json::Value::Object(info).to_string().into_bytes())
+}
+
+/// Run `f` on the parsed model, parsing it only if this instance has not
+/// already: Typst keeps one plugin instance per compilation, and a document
+/// often renders the same file several times (the bunny's parse is about a
+/// quarter of its default render's fuel).
+fn with_mesh<T>(
+    request: &Request,
+    model: &[u8],
+    f: impl FnOnce(&Mesh) -> crate::Result<T>,
+) -> Result<T, String> {
+    let load = || crate::io::load(request.format, model).map_err(|err| request.explain(err));
+    MESHES.with(|cache| match cache.try_borrow_mut() {
+        Ok(mut cache) => cache.with(request.format, model, load, f),
+        // Only a re-entrant call could find the cache borrowed; parse afresh.
+        Err(_) => f(&load()?).map_err(|err| err.to_string()),
+    })
+}
+
+thread_local! {
+    /// The models parsed by this instance (wasm32 has one thread: a global).
+    static MESHES: RefCell<MeshCache> = const { RefCell::new(MeshCache { entries: Vec::new(), bytes: 0 }) };
+}
+
+/// At most this many models are kept...
+const CACHE_ENTRIES: usize = 8;
+/// ...taking at most this much memory (file bytes plus mesh arrays), so a
+/// document with many large models does not grow the wasm heap without end.
+const CACHE_BYTES: usize = 32 << 20;
+
+/// Parsed models keyed by their format and their bytes (compared in full,
+/// so a hit is never a collision), most recently used last.
+struct MeshCache {
+    entries: Vec<CachedMesh>,
+    /// The sum of the entries' `bytes`.
+    bytes: usize,
+}
+
+struct CachedMesh {
+    format: ModelFormat,
+    model: Vec<u8>,
+    mesh: Mesh,
+    /// Memory this entry holds.
+    bytes: usize,
+}
+
+impl MeshCache {
+    fn with<T>(
+        &mut self,
+        format: ModelFormat,
+        model: &[u8],
+        load: impl FnOnce() -> Result<Mesh, String>,
+        f: impl FnOnce(&Mesh) -> crate::Result<T>,
+    ) -> Result<T, String> {
+        let hit = self.entries.iter().position(|e| e.format == format && e.model == model);
+        if let Some(i) = hit {
+            let entry = self.entries.remove(i);
+            self.entries.push(entry);
+        } else {
+            let mesh = load()?;
+            let bytes = model.len() + mesh_bytes(&mesh);
+            if bytes > CACHE_BYTES {
+                return f(&mesh).map_err(|err| err.to_string());
+            }
+            while !self.entries.is_empty()
+                && (self.entries.len() >= CACHE_ENTRIES || self.bytes + bytes > CACHE_BYTES)
+            {
+                let evicted = self.entries.remove(0);
+                self.bytes -= evicted.bytes;
+            }
+            self.bytes += bytes;
+            self.entries.push(CachedMesh { format, model: model.to_vec(), mesh, bytes });
+        }
+        match self.entries.last() {
+            Some(entry) => f(&entry.mesh).map_err(|err| err.to_string()),
+            None => Err("maquette: the model cache lost its entry".into()),
+        }
+    }
+}
+
+/// The memory of a mesh's arrays.
+fn mesh_bytes(mesh: &Mesh) -> usize {
+    use std::mem::size_of_val;
+    let opt = |v: &Option<Vec<[f32; 3]>>| v.as_deref().map_or(0, size_of_val);
+    let ids = |v: &Option<Vec<u16>>| v.as_deref().map_or(0, size_of_val);
+    let names = |v: &[String]| v.iter().map(String::len).sum::<usize>();
+    size_of_val(mesh.positions.as_slice())
+        + size_of_val(mesh.indices.as_slice())
+        + opt(&mesh.normals)
+        + opt(&mesh.vertex_colors)
+        + opt(&mesh.face_colors)
+        + ids(&mesh.face_groups)
+        + ids(&mesh.face_materials)
+        + names(&mesh.group_names)
+        + names(&mesh.material_names)
 }
 
 /// The arguments every entry point shares, decoded.
@@ -87,12 +191,11 @@ impl<'a> Request<'a> {
         Ok(Request { format, config, from_str })
     }
 
-    /// The library's message, plus what to change when a binary format was
-    /// read as text (Typst's `read` defaults to UTF-8 text) and the model is
-    /// what failed. Parsing again happens only on this error path.
-    fn explain(&self, err: crate::Error, model: &[u8]) -> String {
+    /// The loader's message, plus what to change when a binary format was
+    /// read as text (Typst's `read` defaults to UTF-8 text).
+    fn explain(&self, err: crate::Error) -> String {
         let binary_capable = matches!(self.format, ModelFormat::Stl | ModelFormat::Ply);
-        if self.from_str && binary_capable && crate::io::load(self.format, model).is_err() {
+        if self.from_str && binary_capable {
             format!(
                 "{err} (the {name} model was given as a string: read {name} files with \
                  `read(path, encoding: none)` so their bytes reach maquette unchanged)",

@@ -173,6 +173,33 @@ fn one_instance_renders_each_model_as_a_fresh_one() {
 }
 
 #[test]
+fn a_second_render_of_a_model_skips_the_parse() {
+    let bunny = model("bunny.obj");
+    let config = r#"{"width": 64, "height": 64, "antialias": 0}"#;
+    let mut plugin = plugin();
+    let first = wasm_render(&mut plugin, "obj", &bunny, config);
+    let second = wasm_render(&mut plugin, "obj", &bunny, config);
+    let (fuel1, fuel2) = (first.fuel, second.fuel);
+    assert_eq!(first.into_result().expect("renders"), second.into_result().expect("renders again"));
+    let info = plugin.call("info", &[b"obj", &bunny, b"{}", b"bytes"]).expect("callable");
+    eprintln!("bunny 64²: {:.1} M fuel parsed, {:.1} M cached; info when cached {:.1} M", fuel1 as f64 / 1e6,
+        fuel2 as f64 / 1e6, info.fuel as f64 / 1e6);
+    assert!(fuel2 * 2 < fuel1, "the second render ({fuel2} fuel) parsed again (first: {fuel1})");
+}
+
+#[test]
+fn the_cache_compares_the_whole_model() {
+    // Same length, same format, one coordinate apart: not the same model.
+    let a = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let b = b"v 0 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\n";
+    let mut plugin = plugin();
+    let mut info = |m: &[u8]| plugin.call("info", &[b"obj", m, b"{}", b"bytes"]).expect("callable").into_result().expect("info");
+    let (ia, ib, ia2) = (info(a), info(b), info(a));
+    assert_ne!(ia, ib);
+    assert_eq!(ia, ia2);
+}
+
+#[test]
 fn garbage_models_are_errors_not_traps() {
     let mut plugin = plugin();
     let garbage: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();

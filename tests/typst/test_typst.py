@@ -160,14 +160,19 @@ def test_linear_projections_differ(tmp_path):
 # — Shading —
 
 
-def model_luma(tmp_path, options: str) -> float:
+def model_lumas(tmp_path, options: str) -> list:
+    """Sorted luma of the bunny's pixels in the reference's shading view."""
     png = render(tmp_path, BUNNY, f"#render-obj(bunny, {small('up: (0, 1, 0), azimuth: 180, distance: 0.25, ' + options)})")
-    return mean_luma(png.model_pixels(GREY))
+    return sorted(mean_luma([p]) for p in png.model_pixels(GREY))
 
 
-def test_ambient_brightens(tmp_path):
-    low, high = model_luma(tmp_path, "ambient: 0.05"), model_luma(tmp_path, "ambient: 0.6")
-    assert high > low + 10, f"ambient 0.6 ({high:.0f}) is not brighter than 0.05 ({low:.0f})"
+def test_ambient_lifts_the_shadows(tmp_path):
+    # "Low values create dramatic contrast; high values flatten the shading":
+    # the dark side brightens most.
+    low, high = model_lumas(tmp_path, "ambient: 0.05"), model_lumas(tmp_path, "ambient: 0.6")
+    dark = lambda lumas: lumas[len(lumas) // 20]
+    assert dark(high) > dark(low) + 15, f"5th percentile luma {dark(low):.0f} → {dark(high):.0f}"
+    assert sum(high) / len(high) > sum(low) / len(low), "ambient 0.6 is brighter on average"
 
 
 def test_hemisphere_ambient(tmp_path):
