@@ -35,7 +35,7 @@ usage:
   maquette info   MODEL [-c CONFIG.json] [--set KEY=VALUE ...]
   maquette plan   [MODEL] [-c CONFIG.json] [--set KEY=VALUE ...]
   maquette dump   MODEL --pass GLOB -o DIR [-c CONFIG.json] [--set KEY=VALUE ...]
-  maquette bench  [--quick] [--wasm PLUGIN.wasm] [--out RESULTS.md] [--runs N] [--only TEXT]
+  maquette bench  [--quick] [--wasm PLUGIN.wasm] [--out RESULTS.md] [--runs N] [--only TEXT] [--set KEY=VALUE ...]
 
 MODEL is an .stl, .obj or .ply file. CONFIG.json is an object of options, as
 the named arguments of the Typst functions. --set KEY=VALUE sets one option:
@@ -57,6 +57,8 @@ pub struct BenchArgs {
     pub out: Option<String>,
     pub runs: Option<usize>,
     pub only: Option<String>,
+    /// `--set KEY=VALUE` applied over every case's options (to measure what an option costs).
+    pub sets: Vec<String>,
 }
 
 #[derive(Debug)]
@@ -240,7 +242,7 @@ pub fn parse(args: &[String]) -> Result<Command, Failure> {
         "bench" => {
             raw.allow(
                 "bench",
-                &["--wasm", "--out", "--runs", "--only"],
+                &["--wasm", "--out", "--runs", "--only", "--set"],
                 &["--quick"],
             )?;
             if let Some(extra) = raw.positional.first() {
@@ -259,6 +261,12 @@ pub fn parse(args: &[String]) -> Result<Command, Failure> {
                 out: raw.single("--out")?,
                 runs,
                 only: raw.single("--only")?,
+                sets: raw
+                    .values
+                    .iter()
+                    .filter(|(f, _)| *f == "--set")
+                    .map(|(_, v)| v.clone())
+                    .collect(),
             }))
         }
         "help" | "--help" | "-h" => Ok(Command::Help),

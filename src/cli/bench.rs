@@ -340,9 +340,17 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         .map_err(|err| Error::new(format!("cannot make a one-thread pool: {err}")))?;
     let threads = rayon::current_num_threads();
 
+    // The extra options, applied over each case's own.
+    let extra = super::options::options(&super::args::Common {
+        sets: args.sets.clone(),
+        ..Default::default()
+    })
+    .map_err(|failure| Error::new(failure.to_string()))?;
+
     let mut torus = None;
     let mut rows = Vec::new();
-    for case in suite() {
+    for mut case in suite() {
+        case.options.extend(extra.clone());
         if let Some(only) = &args.only {
             if !case.name.contains(only.as_str()) {
                 continue;
@@ -384,13 +392,20 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         });
     }
 
-    let report = table(
+    let mut report = table(
         &rows,
         runs,
         heavy_runs,
         threads,
         wasm.as_ref().map(|_| wasm_path.as_path()),
     );
+    if !extra.is_empty() {
+        let note = format!(
+            "Every case with the extra options {}.\n\n",
+            Value::Object(extra)
+        );
+        report.insert_str(report.find("Native:").unwrap_or(0), &note);
+    }
     let out = args
         .out
         .as_ref()
