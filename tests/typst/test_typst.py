@@ -358,3 +358,41 @@ def test_svg_format(tmp_path):
         assert result.png.model_pixels((0, 0, 0, 0))
     else:
         assert "svg" in result.stderr.lower() and "plugin errored with" in result.stderr, result.stderr
+
+
+# — Every example of the reference, verbatim —
+
+REFERENCE = REPO.parent / "shared" / "spec" / "maquette-reference.txt"
+
+# The models the reference's examples use, under the names they use.
+PRELUDE = """#let cube = read("data/cube.stl", encoding: none)
+#let colored = read("data/colored_cube.stl", encoding: none)
+#let teapot = read("data/teapot.obj")
+#let bunny = read("data/bunny.obj")
+#let crankshaft = read("data/crankshaft.obj")
+#let skull-brain = read("data/brain_skull.obj")
+#let obj-cube = read("data/cube.obj")
+#let rubi = read("data/rubi_blender.ply", encoding: none)
+#let rubi_scan = read("data/rubi_scan.ply", encoding: none)
+"""
+
+
+def reference_examples():
+    import re
+
+    blocks = re.findall(r"```\n(.*?)```", REFERENCE.read_text(), re.S)
+    for i, block in enumerate(blocks):
+        if re.search(r"\b(render|get)-(stl|obj|ply)", block) and not block.lstrip().startswith("{"):
+            # The reference imports an older version; the examples are the same.
+            block = re.sub(r'#import "@preview/maquette:[^"]*"[^\n]*', "", block)
+            first = block.strip().splitlines()[0][:40]
+            yield pytest.param(block, id=f"{i}: {first}")
+
+
+@pytest.mark.parametrize("example", list(reference_examples()))
+def test_reference_example(tmp_path, example):
+    # Each example renders, or says plainly that its feature is not built yet;
+    # any other error is a bug in the wrapper or the renderer.
+    result = compile_doc(tmp_path, PRELUDE + example, page='#set page(width: 16cm, height: auto, margin: 1cm)\n')
+    if not result.ok:
+        assert "not supported yet" in result.stderr, result.stderr
