@@ -64,8 +64,8 @@ fn info(format: &[u8], model: &[u8], config: &[u8], source: &[u8]) -> Result<Vec
 
 /// Run `f` on the parsed model, parsing it only if this instance has not
 /// already: Typst keeps one plugin instance per compilation, and a document
-/// often renders the same file several times (the bunny's parse is about a
-/// quarter of its default render's fuel).
+/// often renders the same file several times. Measured in wasmi: the bunny
+/// at 64², 394 M fuel with the parse, 61 M from the cache.
 fn with_mesh<T>(
     request: &Request,
     model: &[u8],
