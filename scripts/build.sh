@@ -22,8 +22,8 @@ if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
 fi
 
 echo "== building the Typst plugin"
-cargo build --release --target wasm32-unknown-unknown --no-default-features --features typst-plugin
-wasm="$target_dir/wasm32-unknown-unknown/release/maquette.wasm"
+cargo build --profile wasm --target wasm32-unknown-unknown --no-default-features --features typst-plugin
+wasm="$target_dir/wasm32-unknown-unknown/wasm/maquette.wasm"
 if command -v wasm-opt >/dev/null 2>&1; then
   # The features Rust enables by default for wasm32, all supported by wasmi.
   wasm-opt -O3 --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
@@ -41,6 +41,9 @@ cargo build --release --bin maquette
 echo "CLI: $target_dir/release/maquette"
 
 echo "== rendering examples/quickstart.typ"
-python3 -c 'import typst' 2>/dev/null || python3 -m pip install --quiet 'typst>=0.14.2'
+# PyPI typst 0.14.2 embeds Typst 0.14.0, older than the package's minimum
+# (compiler = "0.14.2"); 0.14.8 embeds 0.14.2.
+python3 -c 'import sys, typst; sys.exit(tuple(map(int, typst.__version__.split(".")[:3])) < (0, 14, 8))' 2>/dev/null ||
+  python3 -m pip install --quiet 'typst>=0.14.8'
 python3 scripts/typst_compile.py examples/quickstart.typ -o examples/quickstart.pdf
 echo "examples/quickstart.pdf written"

@@ -16,6 +16,9 @@ echo "== cargo test"
 cargo test --all-targets
 
 echo "== Typst integration tests"
-python3 -c 'import typst' 2>/dev/null || python3 -m pip install --quiet 'typst>=0.14.2'
+# PyPI typst 0.14.2 embeds Typst 0.14.0, older than the package's minimum
+# (compiler = "0.14.2"); 0.14.8 embeds 0.14.2.
+python3 -c 'import sys, typst; sys.exit(tuple(map(int, typst.__version__.split(".")[:3])) < (0, 14, 8))' 2>/dev/null ||
+  python3 -m pip install --quiet 'typst>=0.14.8'
 python3 -c 'import pytest' 2>/dev/null || python3 -m pip install --quiet pytest
 python3 -m pytest tests/typst -q -p no:cacheprovider
