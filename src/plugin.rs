@@ -114,7 +114,10 @@ impl MeshCache {
         load: impl FnOnce() -> Result<Mesh, String>,
         f: impl FnOnce(&Mesh) -> crate::Result<T>,
     ) -> Result<T, String> {
-        let hit = self.entries.iter().position(|e| e.format == format && e.model == model);
+        let hit = self
+            .entries
+            .iter()
+            .position(|e| e.format == format && e.model == model);
         if let Some(i) = hit {
             let entry = self.entries.remove(i);
             self.entries.push(entry);
@@ -131,7 +134,12 @@ impl MeshCache {
                 self.bytes -= evicted.bytes;
             }
             self.bytes += bytes;
-            self.entries.push(CachedMesh { format, model: model.to_vec(), mesh, bytes });
+            self.entries.push(CachedMesh {
+                format,
+                model: model.to_vec(),
+                mesh,
+                bytes,
+            });
         }
         match self.entries.last() {
             Some(entry) => f(&entry.mesh).map_err(|err| err.to_string()),
@@ -188,7 +196,11 @@ impl<'a> Request<'a> {
                 ))
             }
         };
-        Ok(Request { format, config, from_str })
+        Ok(Request {
+            format,
+            config,
+            from_str,
+        })
     }
 
     /// The loader's message, plus what to change when a binary format was

@@ -93,9 +93,17 @@ impl WasmPlugin {
 
         let mut linker = Linker::<HostState>::new(&engine);
         linker
-            .func_wrap("typst_env", "wasm_minimal_protocol_write_args_to_buffer", write_args_to_buffer)
+            .func_wrap(
+                "typst_env",
+                "wasm_minimal_protocol_write_args_to_buffer",
+                write_args_to_buffer,
+            )
             .and_then(|l| {
-                l.func_wrap("typst_env", "wasm_minimal_protocol_send_result_to_host", send_result_to_host)
+                l.func_wrap(
+                    "typst_env",
+                    "wasm_minimal_protocol_send_result_to_host",
+                    send_result_to_host,
+                )
             })
             .map_err(|err| Error::new(format!("cannot define the typst_env imports: {err}")))?;
 
@@ -110,7 +118,11 @@ impl WasmPlugin {
             Some(Extern::Memory(memory)) => memory,
             _ => crate::bail!("the plugin does not export its memory"),
         };
-        Ok(WasmPlugin { store, instance, memory })
+        Ok(WasmPlugin {
+            store,
+            instance,
+            memory,
+        })
     }
 
     /// Read and load a plugin file.
@@ -149,8 +161,12 @@ impl WasmPlugin {
         }
         let mut lengths = Vec::with_capacity(args.len());
         for arg in args {
-            let len = i32::try_from(arg.len())
-                .map_err(|_| Error::new(format!("an argument of {} bytes is too long for wasm32", arg.len())))?;
+            let len = i32::try_from(arg.len()).map_err(|_| {
+                Error::new(format!(
+                    "an argument of {} bytes is too long for wasm32",
+                    arg.len()
+                ))
+            })?;
             lengths.push(Val::I32(len));
         }
 
@@ -180,10 +196,17 @@ impl WasmPlugin {
                     Ok(message) => Err(CallError::Errored(message)),
                     Err(_) => Err(CallError::Protocol("the error message is not UTF-8".into())),
                 },
-                other => Err(CallError::Protocol(format!("return code {other:?}, expected 0 or 1"))),
+                other => Err(CallError::Protocol(format!(
+                    "return code {other:?}, expected 0 or 1"
+                ))),
             },
         };
-        Ok(Call { output, fuel, wall, memory_bytes })
+        Ok(Call {
+            output,
+            fuel,
+            wall,
+            memory_bytes,
+        })
     }
 }
 
@@ -195,8 +218,10 @@ fn write_args_to_buffer(mut caller: Caller<'_, HostState>, ptr: u32) {
     };
     let args = std::mem::take(&mut caller.data_mut().args);
     if memory.write(&mut caller, ptr as usize, &args).is_err() {
-        caller.data_mut().fault =
-            Some(format!("arguments of {} bytes do not fit at {ptr:#x}", args.len()));
+        caller.data_mut().fault = Some(format!(
+            "arguments of {} bytes do not fit at {ptr:#x}",
+            args.len()
+        ));
     }
 }
 
@@ -208,7 +233,9 @@ fn send_result_to_host(mut caller: Caller<'_, HostState>, ptr: u32, len: u32) {
     };
     let mut output = vec![0; len as usize];
     if memory.read(&caller, ptr as usize, &mut output).is_err() {
-        caller.data_mut().fault = Some(format!("result of {len} bytes at {ptr:#x} is out of bounds"));
+        caller.data_mut().fault = Some(format!(
+            "result of {len} bytes at {ptr:#x} is out of bounds"
+        ));
         return;
     }
     caller.data_mut().output = output;

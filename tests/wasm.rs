@@ -24,7 +24,10 @@ fn wasm_path() -> PathBuf {
 fn wasm_bytes() -> Vec<u8> {
     let path = wasm_path();
     std::fs::read(&path).unwrap_or_else(|err| {
-        panic!("cannot read the plugin {} ({err}): build it with `bash scripts/build.sh wasm`", path.display())
+        panic!(
+            "cannot read the plugin {} ({err}): build it with `bash scripts/build.sh wasm`",
+            path.display()
+        )
     })
 }
 
@@ -43,17 +46,36 @@ fn format_of(name: &str) -> ModelFormat {
 
 /// Call `render` as the Typst wrapper does (the model given as bytes).
 fn wasm_render(plugin: &mut WasmPlugin, format: &str, model: &[u8], config: &str) -> Call {
-    plugin.call("render", &[format.as_bytes(), model, config.as_bytes(), b"bytes"]).expect("render is callable")
+    plugin
+        .call(
+            "render",
+            &[format.as_bytes(), model, config.as_bytes(), b"bytes"],
+        )
+        .expect("render is callable")
 }
 
 /// Split the plugin's raster answer into (width, height, pixels).
 fn decode_raster(answer: &[u8]) -> (u32, u32, &[u8]) {
-    assert!(answer.len() >= 12, "answer of {} bytes is shorter than its header", answer.len());
-    assert_eq!(&answer[..4], b"RGBA", "a raster answer starts with the RGBA tag");
-    let u32_at = |at: usize| u32::from_le_bytes([answer[at], answer[at + 1], answer[at + 2], answer[at + 3]]);
+    assert!(
+        answer.len() >= 12,
+        "answer of {} bytes is shorter than its header",
+        answer.len()
+    );
+    assert_eq!(
+        &answer[..4],
+        b"RGBA",
+        "a raster answer starts with the RGBA tag"
+    );
+    let u32_at = |at: usize| {
+        u32::from_le_bytes([answer[at], answer[at + 1], answer[at + 2], answer[at + 3]])
+    };
     let (w, h) = (u32_at(4), u32_at(8));
     let pixels = &answer[12..];
-    assert_eq!(pixels.len(), w as usize * h as usize * 4, "{w}×{h} RGBA8 pixels follow the header");
+    assert_eq!(
+        pixels.len(),
+        w as usize * h as usize * 4,
+        "{w}×{h} RGBA8 pixels follow the header"
+    );
     (w, h, pixels)
 }
 
@@ -61,7 +83,10 @@ fn decode_raster(answer: &[u8]) -> (u32, u32, &[u8]) {
 fn expect_error(call: Call, what: &str) -> String {
     match call.output {
         Err(CallError::Errored(message)) => {
-            assert!(!message.trim().is_empty(), "{what}: the error message is empty");
+            assert!(
+                !message.trim().is_empty(),
+                "{what}: the error message is empty"
+            );
             message
         }
         Err(other) => panic!("{what}: expected an error message, got {other}"),
@@ -72,11 +97,23 @@ fn expect_error(call: Call, what: &str) -> String {
 #[test]
 fn imports_only_typst_env() {
     let imports = wasm_runner::imports(&wasm_bytes()).expect("the plugin is a wasm module");
-    let foreign: Vec<_> = imports.iter().filter(|(module, _)| module != "typst_env").collect();
-    assert!(foreign.is_empty(), "Typst provides only typst_env, but the plugin also imports {foreign:?}");
+    let foreign: Vec<_> = imports
+        .iter()
+        .filter(|(module, _)| module != "typst_env")
+        .collect();
+    assert!(
+        foreign.is_empty(),
+        "Typst provides only typst_env, but the plugin also imports {foreign:?}"
+    );
     let names: Vec<_> = imports.iter().map(|(_, name)| name.as_str()).collect();
-    for needed in ["wasm_minimal_protocol_write_args_to_buffer", "wasm_minimal_protocol_send_result_to_host"] {
-        assert!(names.contains(&needed), "the plugin does not import {needed}: {names:?}");
+    for needed in [
+        "wasm_minimal_protocol_write_args_to_buffer",
+        "wasm_minimal_protocol_send_result_to_host",
+    ] {
+        assert!(
+            names.contains(&needed),
+            "the plugin does not import {needed}: {names:?}"
+        );
     }
 }
 
@@ -84,7 +121,10 @@ fn imports_only_typst_env() {
 fn exports_the_wrapper_functions() {
     let functions = plugin().functions();
     for needed in ["render", "info"] {
-        assert!(functions.iter().any(|f| f == needed), "no export {needed:?} in {functions:?}");
+        assert!(
+            functions.iter().any(|f| f == needed),
+            "no export {needed:?} in {functions:?}"
+        );
     }
 }
 
@@ -94,12 +134,21 @@ fn assert_parity(name: &str, config: &str) {
     let bytes = model(name);
     let native = maquette::render_model(format, &bytes, config)
         .unwrap_or_else(|err| panic!("native render of {name} with {config}: {err}"));
-    let Output::Raster(native) = native else { panic!("{name} with {config}: expected a raster image") };
+    let Output::Raster(native) = native else {
+        panic!("{name} with {config}: expected a raster image")
+    };
 
     let mut plugin = plugin();
-    let call = wasm_render(&mut plugin, &format.name().to_ascii_lowercase(), &bytes, config);
+    let call = wasm_render(
+        &mut plugin,
+        &format.name().to_ascii_lowercase(),
+        &bytes,
+        config,
+    );
     let (fuel, wall, memory) = (call.fuel, call.wall, call.memory_bytes);
-    let answer = call.into_result().unwrap_or_else(|err| panic!("wasm render of {name} with {config}: {err}"));
+    let answer = call
+        .into_result()
+        .unwrap_or_else(|err| panic!("wasm render of {name} with {config}: {err}"));
     let (w, h, pixels) = decode_raster(&answer);
     eprintln!(
         "{name} {config}: {w}×{h}, {:.1} M fuel, {:.0} ms in wasmi, {:.1} MiB of linear memory",
@@ -107,10 +156,21 @@ fn assert_parity(name: &str, config: &str) {
         wall.as_secs_f64() * 1e3,
         memory as f64 / (1 << 20) as f64
     );
-    assert_eq!((w, h), (native.width, native.height), "{name} with {config}: sizes differ");
+    assert_eq!(
+        (w, h),
+        (native.width, native.height),
+        "{name} with {config}: sizes differ"
+    );
     if pixels != native.rgba.as_slice() {
-        let differing = pixels.chunks(4).zip(native.rgba.chunks(4)).filter(|(a, b)| a != b).count();
-        panic!("{name} with {config}: {differing} of {} pixels differ between wasm and native", w * h);
+        let differing = pixels
+            .chunks(4)
+            .zip(native.rgba.chunks(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        panic!(
+            "{name} with {config}: {differing} of {} pixels differ between wasm and native",
+            w * h
+        );
     }
 }
 
@@ -136,7 +196,10 @@ fn parity_bunny_supersampled() {
 
 #[test]
 fn parity_rubi_blender_ply() {
-    assert_parity("rubi_blender.ply", r#"{"azimuth": 45, "elevation": 25, "distance": 8.7}"#);
+    assert_parity(
+        "rubi_blender.ply",
+        r#"{"azimuth": 45, "elevation": 25, "distance": 8.7}"#,
+    );
 }
 
 #[test]
@@ -148,11 +211,23 @@ fn info_parity_with_native() {
             .unwrap_or_else(|err| panic!("native info of {name}: {err}"));
         let mut plugin = plugin();
         let answer = plugin
-            .call("info", &[format.name().to_ascii_lowercase().as_bytes(), &bytes, b"{}", b"bytes"])
+            .call(
+                "info",
+                &[
+                    format.name().to_ascii_lowercase().as_bytes(),
+                    &bytes,
+                    b"{}",
+                    b"bytes",
+                ],
+            )
             .expect("info is callable")
             .into_result()
             .unwrap_or_else(|err| panic!("wasm info of {name}: {err}"));
-        assert_eq!(String::from_utf8(answer).expect("info is UTF-8 JSON"), native, "{name}: info differs");
+        assert_eq!(
+            String::from_utf8(answer).expect("info is UTF-8 JSON"),
+            native,
+            "{name}: info differs"
+        );
     }
 }
 
@@ -163,10 +238,19 @@ fn one_instance_renders_each_model_as_a_fresh_one() {
     let (cube, bunny) = (model("cube.stl"), model("bunny.obj"));
     let config = r#"{"width": 64, "height": 48}"#;
     let mut plugin = plugin();
-    let first = wasm_render(&mut plugin, "stl", &cube, config).into_result().expect("cube renders");
-    let other = wasm_render(&mut plugin, "obj", &bunny, config).into_result().expect("bunny renders");
-    let again = wasm_render(&mut plugin, "stl", &cube, config).into_result().expect("cube renders again");
-    assert_eq!(first, again, "the same call gives the same bytes in one instance");
+    let first = wasm_render(&mut plugin, "stl", &cube, config)
+        .into_result()
+        .expect("cube renders");
+    let other = wasm_render(&mut plugin, "obj", &bunny, config)
+        .into_result()
+        .expect("bunny renders");
+    let again = wasm_render(&mut plugin, "stl", &cube, config)
+        .into_result()
+        .expect("cube renders again");
+    assert_eq!(
+        first, again,
+        "the same call gives the same bytes in one instance"
+    );
     assert_ne!(first, other, "different models give different images");
     assert_eq!(decode_raster(&first).0, 64);
     assert_eq!(decode_raster(&first).1, 48);
@@ -180,11 +264,23 @@ fn a_second_render_of_a_model_skips_the_parse() {
     let first = wasm_render(&mut plugin, "obj", &bunny, config);
     let second = wasm_render(&mut plugin, "obj", &bunny, config);
     let (fuel1, fuel2) = (first.fuel, second.fuel);
-    assert_eq!(first.into_result().expect("renders"), second.into_result().expect("renders again"));
-    let info = plugin.call("info", &[b"obj", &bunny, b"{}", b"bytes"]).expect("callable");
-    eprintln!("bunny 64²: {:.1} M fuel parsed, {:.1} M cached; info when cached {:.1} M", fuel1 as f64 / 1e6,
-        fuel2 as f64 / 1e6, info.fuel as f64 / 1e6);
-    assert!(fuel2 * 2 < fuel1, "the second render ({fuel2} fuel) parsed again (first: {fuel1})");
+    assert_eq!(
+        first.into_result().expect("renders"),
+        second.into_result().expect("renders again")
+    );
+    let info = plugin
+        .call("info", &[b"obj", &bunny, b"{}", b"bytes"])
+        .expect("callable");
+    eprintln!(
+        "bunny 64²: {:.1} M fuel parsed, {:.1} M cached; info when cached {:.1} M",
+        fuel1 as f64 / 1e6,
+        fuel2 as f64 / 1e6,
+        info.fuel as f64 / 1e6
+    );
+    assert!(
+        fuel2 * 2 < fuel1,
+        "the second render ({fuel2} fuel) parsed again (first: {fuel1})"
+    );
 }
 
 #[test]
@@ -193,7 +289,13 @@ fn the_cache_compares_the_whole_model() {
     let a = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     let b = b"v 0 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\n";
     let mut plugin = plugin();
-    let mut info = |m: &[u8]| plugin.call("info", &[b"obj", m, b"{}", b"bytes"]).expect("callable").into_result().expect("info");
+    let mut info = |m: &[u8]| {
+        plugin
+            .call("info", &[b"obj", m, b"{}", b"bytes"])
+            .expect("callable")
+            .into_result()
+            .expect("info")
+    };
     let (ia, ib, ia2) = (info(a), info(b), info(a));
     assert_ne!(ia, ib);
     assert_eq!(ia, ia2);
@@ -202,7 +304,9 @@ fn the_cache_compares_the_whole_model() {
 #[test]
 fn garbage_models_are_errors_not_traps() {
     let mut plugin = plugin();
-    let garbage: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+    let garbage: Vec<u8> = (0..4096u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+        .collect();
     let cases: [(&str, &[u8]); 9] = [
         ("stl", b""),
         ("obj", b""),
@@ -220,7 +324,9 @@ fn garbage_models_are_errors_not_traps() {
         expect_error(wasm_render(&mut plugin, format, bytes, "{}"), &what);
         // Info may describe an empty model (OBJ skips lines it does not
         // know), but never traps.
-        let info = plugin.call("info", &[format.as_bytes(), bytes, b"{}", b"bytes"]).expect("info is callable");
+        let info = plugin
+            .call("info", &[format.as_bytes(), bytes, b"{}", b"bytes"])
+            .expect("info is callable");
         if let Err(err @ (CallError::Trapped(_) | CallError::Protocol(_))) = &info.output {
             panic!("info of {what}: {err}");
         }
@@ -231,11 +337,21 @@ fn garbage_models_are_errors_not_traps() {
 fn bad_options_are_errors_with_the_library_message() {
     let cube = model("cube.stl");
     let mut plugin = plugin();
-    for config in ["{", "[1, 2]", r#"{"antialias": "lots"}"#, r#"{"no_such_option": 1}"#, r#"{"width": -3}"#] {
+    for config in [
+        "{",
+        "[1, 2]",
+        r#"{"antialias": "lots"}"#,
+        r#"{"no_such_option": 1}"#,
+        r#"{"width": -3}"#,
+    ] {
         let message = expect_error(wasm_render(&mut plugin, "stl", &cube, config), config);
         let native = maquette::render_model(ModelFormat::Stl, &cube, config)
             .expect_err("the native render rejects the same options");
-        assert_eq!(message, native.to_string(), "the plugin passes the library's message on unchanged");
+        assert_eq!(
+            message,
+            native.to_string(),
+            "the plugin passes the library's message on unchanged"
+        );
     }
 }
 
@@ -244,12 +360,16 @@ fn bad_protocol_arguments_are_errors() {
     let cube = model("cube.stl");
     let mut plugin = plugin();
     let message = expect_error(
-        plugin.call("render", &[b"step", &cube, b"{}", b"bytes"]).expect("callable"),
+        plugin
+            .call("render", &[b"step", &cube, b"{}", b"bytes"])
+            .expect("callable"),
         "unknown format",
     );
     assert!(message.contains("\"stl\", \"obj\" or \"ply\""), "{message}");
     let message = expect_error(
-        plugin.call("render", &[b"stl", &cube, &[0xff, 0xfe], b"bytes"]).expect("callable"),
+        plugin
+            .call("render", &[b"stl", &cube, &[0xff, 0xfe], b"bytes"])
+            .expect("callable"),
         "options that are not UTF-8",
     );
     assert!(message.contains("UTF-8"), "{message}");
@@ -260,7 +380,9 @@ fn a_binary_model_read_as_text_says_to_use_encoding_none() {
     let mut plugin = plugin();
     let not_stl = b"solid but not really\nthis is no facet\n";
     for source in [&b"str"[..], b"bytes"] {
-        let call = plugin.call("render", &[b"stl", not_stl, b"{}", source]).expect("callable");
+        let call = plugin
+            .call("render", &[b"stl", not_stl, b"{}", source])
+            .expect("callable");
         let message = expect_error(call, "broken STL");
         assert_eq!(
             message.contains("encoding: none"),
@@ -278,15 +400,20 @@ fn the_corpus_never_traps() {
     let mut plugin = plugin();
     let mut files = 0;
     for dir in ["stl", "obj", "ply"] {
-        let entries = std::fs::read_dir(corpus.join(dir)).expect("the corpus is at ../shared/corpus");
+        let entries =
+            std::fs::read_dir(corpus.join(dir)).expect("the corpus is at ../shared/corpus");
         let mut paths: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
         paths.sort();
         for path in paths {
             let name = path.to_string_lossy().into_owned();
-            let Some(format) = ModelFormat::from_path(&name) else { continue };
+            let Some(format) = ModelFormat::from_path(&name) else {
+                continue;
+            };
             let bytes = std::fs::read(&path).expect("readable corpus file");
             let format = format.name().to_ascii_lowercase();
-            let call = plugin.call("info", &[format.as_bytes(), &bytes, b"{}", b"bytes"]).expect("callable");
+            let call = plugin
+                .call("info", &[format.as_bytes(), &bytes, b"{}", b"bytes"])
+                .expect("callable");
             if let Err(err @ (CallError::Trapped(_) | CallError::Protocol(_))) = &call.output {
                 panic!("{name}: {err}");
             }
