@@ -168,8 +168,10 @@ fn assert_parity(name: &str, config: &str) {
             .filter(|(a, b)| a != b)
             .count();
         panic!(
-            "{name} with {config}: {differing} of {} pixels differ between wasm and native",
-            w * h
+            "{name} with {config}: {differing} of {} pixels differ between wasm and native \
+             (is {} built from this source? `bash scripts/build.sh wasm` rebuilds it)",
+            w * h,
+            wasm_path().display()
         );
     }
 }
