@@ -396,8 +396,9 @@ fn a_binary_model_read_as_text_says_to_use_encoding_none() {
 
 #[test]
 fn the_corpus_never_traps() {
-    // Every real-world file, broken ones included, gives info or an error
-    // message in wasm (where an allocation sized from a lying count would trap).
+    // Every real-world file, broken ones included, gives info and a render,
+    // or an error message, in wasm (where an allocation sized from a lying
+    // count would trap). The render is tiny and reuses the parse of `info`.
     let corpus = repo().join("../shared/corpus");
     let mut plugin = plugin();
     let mut files = 0;
@@ -413,11 +414,14 @@ fn the_corpus_never_traps() {
             };
             let bytes = std::fs::read(&path).expect("readable corpus file");
             let format = format.name().to_ascii_lowercase();
-            let call = plugin
-                .call("info", &[format.as_bytes(), &bytes, b"{}", b"bytes"])
-                .expect("callable");
-            if let Err(err @ (CallError::Trapped(_) | CallError::Protocol(_))) = &call.output {
-                panic!("{name}: {err}");
+            let tiny = br#"{"width": 32, "height": 32, "antialias": 0}"#;
+            for (function, config) in [("info", &b"{}"[..]), ("render", tiny)] {
+                let call = plugin
+                    .call(function, &[format.as_bytes(), &bytes, config, b"bytes"])
+                    .expect("callable");
+                if let Err(err @ (CallError::Trapped(_) | CallError::Protocol(_))) = &call.output {
+                    panic!("{function} of {name}: {err}");
+                }
             }
             files += 1;
         }
