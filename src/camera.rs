@@ -153,7 +153,7 @@ pub fn resolve(config: &Config, mesh: &Mesh, aspect: f64) -> Result<Camera> {
         // The projection fixes the angles; the camera chooses the quadrant
         // (the one of az0 + 90°·k nearest its azimuth) and above or below.
         let (az, el) = angles_of(up, dir);
-        let k = libm::round((az - az0) / 90.0);
+        let k = ((az - az0) / 90.0).round();
         dir = spherical(up, az0 + 90.0 * k, if el < 0.0 { -el0 } else { el0 });
     }
     if matches!(config.projection, Projection::Cabinet | Projection::Cavalier) {

@@ -14,7 +14,7 @@ use crate::geometry::normals::{corner_normals, face_normals, CREASE_DEGREES};
 use crate::geometry::orient::is_inside_out;
 use crate::geometry::Mesh;
 use crate::graph::{FrameSize, Graph};
-use crate::passes::{fxaa, raster, resolve, shade, stroke};
+use crate::passes::{fxaa, luma, raster, resolve, shade, stroke};
 use crate::{bail, Result};
 
 /// The largest image rendered, in pixels (8192 × 8192): beyond it the frame
@@ -86,7 +86,9 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
     }
     let resolved = resolve::add(
         &mut graph,
+        vis.tri,
         color,
+        setup.clone(),
         resolve::ResolveParams {
             background: config.background.map(space),
             opacity: config.opacity,
@@ -94,7 +96,10 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         },
     );
     let out = match config.antialias {
-        Antialias::Fxaa => fxaa::add(&mut graph, resolved, setup),
+        Antialias::Fxaa => {
+            let l = luma::add(&mut graph, resolved);
+            fxaa::add(&mut graph, resolved, l, setup)
+        }
         Antialias::Off | Antialias::Supersample(_) => resolved,
     };
     graph.present(out);

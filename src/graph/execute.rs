@@ -176,23 +176,42 @@ impl Plan {
             }
         }
         {
-            let inputs = pass
-                .reads
-                .iter()
-                .map(|&(r, _)| {
-                    let d = &self.planes[r.0];
-                    let k = self.slot[r.0];
-                    let (src, stride) = match d.scope {
-                        Scope::Tile => (&scratch[k..k + d.channels], tw as usize),
-                        Scope::Frame => (&pool[k..k + d.channels], self.frame.width as usize),
-                    };
-                    PlaneRef { stride, y0: 0, chans: src.iter().map(Buffer::as_ref).collect() }
-                })
-                .collect();
+            // Band chunks of the frame planes this stage writes, lent by
+            // position of their slot in `frame_slots_taken`: as outputs to
+            // their writer, read-only to later passes of the stage.
+            let mut band_refs: Vec<Option<ChanMut>> = band_chans.iter_mut().map(|c| Some(c.reborrow())).collect();
+            let band_y0 = band * TILE;
+            let mut inputs = Vec::with_capacity(pass.reads.len());
+            for &(r, _) in &pass.reads {
+                let d = &self.planes[r.0];
+                let k = self.slot[r.0];
+                let view = match d.scope {
+                    Scope::Tile => PlaneRef {
+                        stride: tw as usize,
+                        y0: 0,
+                        chans: scratch[k..k + d.channels].iter().map(Buffer::as_ref).collect(),
+                    },
+                    Scope::Frame if frame_slots_taken.contains(&k) => {
+                        let mut chans = SmallVec::new();
+                        for c in 0..d.channels {
+                            if let Some(pos) = frame_slots_taken.iter().position(|&t| t == k + c) {
+                                if let Some(ch) = band_refs[pos].take() {
+                                    chans.push(ch.into_ref());
+                                }
+                            }
+                        }
+                        PlaneRef { stride: self.frame.width as usize, y0: band_y0, chans }
+                    }
+                    Scope::Frame => PlaneRef {
+                        stride: self.frame.width as usize,
+                        y0: 0,
+                        chans: pool[k..k + d.channels].iter().map(Buffer::as_ref).collect(),
+                    },
+                };
+                inputs.push(view);
+            }
             let mut tile_iter = tile_out.iter_mut();
             let mut outputs = Vec::with_capacity(pass.writes.len());
-            // Band chunks are reborrowed by position of their slot in `frame_slots_taken`.
-            let mut band_refs: Vec<Option<ChanMut>> = band_chans.iter_mut().map(|c| Some(c.reborrow())).collect();
             for &w in &pass.writes {
                 let d = &self.planes[w.0];
                 let mut chans: SmallVec<[ChanMut; 4]> = SmallVec::new();
@@ -214,7 +233,7 @@ impl Plan {
                                 }
                             }
                         }
-                        (self.frame.width as usize, band * TILE)
+                        (self.frame.width as usize, band_y0)
                     }
                 };
                 outputs.push(PlaneMut { stride, y0, chans });

@@ -131,7 +131,16 @@ pub enum ChanMut<'a> {
     Rgba8(&'a mut [u8]),
 }
 
-impl ChanMut<'_> {
+impl<'a> ChanMut<'a> {
+    /// Give up write access.
+    pub fn into_ref(self) -> Chan<'a> {
+        match self {
+            ChanMut::F32(v) => Chan::F32(v),
+            ChanMut::U32(v) => Chan::U32(v),
+            ChanMut::Rgba8(v) => Chan::Rgba8(v),
+        }
+    }
+
     pub fn reborrow(&mut self) -> ChanMut<'_> {
         match self {
             ChanMut::F32(v) => ChanMut::F32(v),

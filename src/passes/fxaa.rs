@@ -1,7 +1,7 @@
 //! fxaa: fast approximate antialiasing of the encoded image (`antialias: 1`).
 //!
-//! Reads `resolve.rgba` (frame, a neighbourhood around each tile). Writes
-//! `fxaa.rgba` (frame, RGBA8). Present only at `antialias: 1`.
+//! Reads `resolve.rgba` and `luma.value` (frame, a neighbourhood around each
+//! tile). Writes `fxaa.rgba` (frame, RGBA8). Present only at `antialias: 1`.
 //!
 //! The method of Lottes' FXAA: find pixels whose luma contrast with their
 //! four neighbours is high, decide whether the edge through them is
@@ -23,24 +23,39 @@ const EDGE_REL: f32 = 0.125;
 const STEPS: [f32; 10] = [1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0];
 const SUBPIXEL: f32 = 0.75;
 
-pub fn add(graph: &mut Graph, input: PlaneId, setup: Arc<Setup>) -> PlaneId {
+pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) -> PlaneId {
     let mut pass = graph.pass("fxaa");
-    pass.read_neighbourhood(input);
+    pass.read_neighbourhood(input).read_neighbourhood(luma);
     let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     pass.run(move |ctx| {
         let t = ctx.tile;
         let (w, h) = (ctx.frame.width as i32, ctx.frame.height as i32);
         let src = ctx.inputs[0].rgba8();
+        let luma = ctx.inputs[1].f32(0);
         let y0 = ctx.outputs[0].y0 as i32;
         let dst = ctx.outputs[0].rgba8_mut();
-        let img = Image { px: src, w, h };
-        let empty = setup.tile_is_empty(t.index);
-        for py in t.y as i32..(t.y + t.h) as i32 {
-            for px in t.x as i32..(t.x + t.w) as i32 {
-                let o = ((py - y0) * w + px) as usize * 4;
-                let border = py == t.y as i32 || px == t.x as i32 || py == (t.y + t.h) as i32 - 1 || px == (t.x + t.w) as i32 - 1;
-                let p = if empty && !border { img.get(px, py) } else { img.filter(px, py) };
-                dst[o..o + 4].copy_from_slice(&p);
+        let img = Image { px: src, luma, w, h };
+        let (x0, x1, ty0, ty1) = (t.x as i32, (t.x + t.w) as i32, t.y as i32, (t.y + t.h) as i32);
+        if setup.tile_is_empty(t.index) {
+            // Uniform inside: copy the rows, filter only the border (its
+            // neighbours in the next tile may hold an edge).
+            for py in ty0..ty1 {
+                let o = ((py - y0) * w + x0) as usize * 4;
+                let i = (py * w + x0) as usize * 4;
+                dst[o..o + t.w as usize * 4].copy_from_slice(&src[i..i + t.w as usize * 4]);
+                let border = py == ty0 || py == ty1 - 1;
+                let xs: &mut dyn Iterator<Item = i32> = if border { &mut (x0..x1) } else { &mut [x0, x1 - 1].into_iter() };
+                for px in xs {
+                    let o = ((py - y0) * w + px) as usize * 4;
+                    dst[o..o + 4].copy_from_slice(&img.filter(px, py));
+                }
+            }
+        } else {
+            for py in ty0..ty1 {
+                for px in x0..x1 {
+                    let o = ((py - y0) * w + px) as usize * 4;
+                    dst[o..o + 4].copy_from_slice(&img.filter(px, py));
+                }
             }
         }
         Ok(())
@@ -50,6 +65,7 @@ pub fn add(graph: &mut Graph, input: PlaneId, setup: Arc<Setup>) -> PlaneId {
 
 struct Image<'a> {
     px: &'a [u8],
+    luma: &'a [f32],
     w: i32,
     h: i32,
 }
@@ -63,20 +79,23 @@ impl Image<'_> {
         [self.px[o], self.px[o + 1], self.px[o + 2], self.px[o + 3]]
     }
 
-    /// Luma of the premultiplied colour (perceptual weights on sRGB values).
+    /// Luma at (x, y), clamped to the image.
     #[inline]
     fn luma(&self, x: i32, y: i32) -> f32 {
-        let p = self.get(x, y);
-        let a = p[3] as f32 * (1.0 / 255.0);
-        (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) * (a / 255.0)
+        let x = x.clamp(0, self.w - 1);
+        let y = y.clamp(0, self.h - 1);
+        self.luma[(y * self.w + x) as usize]
     }
 
     fn filter(&self, x: i32, y: i32) -> [u8; 4] {
-        let m = self.luma(x, y);
-        let n = self.luma(x, y - 1);
-        let s = self.luma(x, y + 1);
-        let e = self.luma(x + 1, y);
-        let wl = self.luma(x - 1, y);
+        let (m, n, s, e, wl) = if x > 0 && y > 0 && x < self.w - 1 && y < self.h - 1 {
+            let i = (y * self.w + x) as usize;
+            let w = self.w as usize;
+            let l = self.luma;
+            (l[i], l[i - w], l[i + w], l[i + 1], l[i - 1])
+        } else {
+            (self.luma(x, y), self.luma(x, y - 1), self.luma(x, y + 1), self.luma(x + 1, y), self.luma(x - 1, y))
+        };
         let hi = m.max(n).max(s).max(e).max(wl);
         let lo = m.min(n).min(s).min(e).min(wl);
         let range = hi - lo;
@@ -113,7 +132,7 @@ impl Image<'_> {
         let (ox, oy) = if horizontal { (0, step) } else { (step, 0) };
         let sample = |t: f32| -> f32 {
             // Linear interpolation along the edge between whole pixels.
-            let f = libm::floorf(t);
+            let f = t.floor();
             let fr = t - f;
             let at = |k: i32| {
                 let (px, py) = (x + dx * k, y + dy * k);
@@ -177,7 +196,7 @@ fn blend_premultiplied(a: [u8; 4], b: [u8; 4], t: f32) -> [u8; 4] {
 mod tests {
     use super::*;
 
-    fn image(w: i32, h: i32, f: impl Fn(i32, i32) -> u8) -> Vec<u8> {
+    fn image(w: i32, h: i32, f: impl Fn(i32, i32) -> u8) -> (Vec<u8>, Vec<f32>) {
         let mut v = Vec::new();
         for y in 0..h {
             for x in 0..w {
@@ -185,13 +204,14 @@ mod tests {
                 v.extend([c, c, c, 255]);
             }
         }
-        v
+        let l = v.chunks(4).map(crate::passes::luma::luma).collect();
+        (v, l)
     }
 
     #[test]
     fn flat_regions_are_untouched() {
-        let px = image(16, 16, |_, _| 120);
-        let img = Image { px: &px, w: 16, h: 16 };
+        let (px, luma) = image(16, 16, |_, _| 120);
+        let img = Image { px: &px, luma: &luma, w: 16, h: 16 };
         for y in 0..16 {
             for x in 0..16 {
                 assert_eq!(img.filter(x, y), [120, 120, 120, 255]);
@@ -202,8 +222,8 @@ mod tests {
     #[test]
     fn a_stair_stepped_edge_is_softened() {
         // A shallow dark/light edge: y < x/4 is white.
-        let px = image(32, 16, |x, y| if 4 * y < x { 255 } else { 0 });
-        let img = Image { px: &px, w: 32, h: 16 };
+        let (px, luma) = image(32, 16, |x, y| if 4 * y < x { 255 } else { 0 });
+        let img = Image { px: &px, luma: &luma, w: 32, h: 16 };
         let mut changed = 0;
         for y in 1..15 {
             for x in 1..31 {

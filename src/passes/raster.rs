@@ -155,8 +155,8 @@ impl Setup {
             // NDC → sample space (y down), snapped to 1/256 sample.
             let sx = (nx * 0.5 + 0.5) * sw as f32;
             let sy = (0.5 - ny * 0.5) * sh as f32;
-            x[k] = libm::roundf(sx * ONE as f32) as i32;
-            y[k] = libm::roundf(sy * ONE as f32) as i32;
+            x[k] = (sx * ONE as f32).round() as i32;
+            y[k] = (sy * ONE as f32).round() as i32;
         }
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
@@ -281,7 +281,7 @@ impl Setup {
             let (ax, ay) = (x[k] as i64, y[k] as i64);
             let (dx, dy) = (x[(k + 1) % 3] as i64 - ax, y[(k + 1) % 3] as i64 - ay);
             let e = (dx * (sy - ay) - dy * (sx - ax)) as f32;
-            let len = libm::sqrtf((dx * dx + dy * dy) as f32);
+            let len = ((dx * dx + dy * dy) as f32).sqrt();
             if len > 0.0 {
                 best = best.min(e.abs() / (len * ONE as f32));
             }
@@ -370,6 +370,10 @@ pub fn rasterize_tile(setup: &Setup, tile: usize, rect: (u32, u32, u32, u32), id
     let (ox, oy, tw, th) = rect;
     let n = (tw * th) as usize;
     ids[..n].fill(NONE);
+    if setup.tile_is_empty(tile) {
+        // Nothing reads depth where no triangle is.
+        return;
+    }
     depths[..n].fill(f32::INFINITY);
     let stride = tw as usize;
     // Sample centres of the tile's corners, in fixed point.

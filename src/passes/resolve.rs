@@ -1,10 +1,14 @@
 //! resolve: samples to pixels — box filter, opacity, background, sRGB encoding to 8 bits.
 //!
-//! Reads `shade.color` (tile, premultiplied, `factor`² samples per pixel).
+//! Reads `raster.tri` (which samples are covered) and the lit colour
+//! (`shade.color` or `stroke.color`, tile, `factor`² samples per pixel).
 //! Writes `resolve.rgba` (frame, RGBA8, straight alpha). Never culled in a
 //! PNG render. Averaging happens in the lighting space (linear with
 //! `gamma_correction`), so supersampled edges have the right brightness.
 
+use std::sync::Arc;
+
+use super::raster::{Setup, NONE};
 use crate::color::{quantize, SrgbEncoder};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 
@@ -18,50 +22,105 @@ pub struct ResolveParams {
     pub srgb: bool,
 }
 
-pub fn add(graph: &mut Graph, color: PlaneId, params: ResolveParams) -> PlaneId {
+pub fn add(graph: &mut Graph, tri: PlaneId, color: PlaneId, setup: Arc<Setup>, params: ResolveParams) -> PlaneId {
     let mut pass = graph.pass("resolve");
-    pass.read(color);
+    pass.read(tri).read(color);
     let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     let encoder = SrgbEncoder::new();
     pass.run(move |ctx| {
         let t = ctx.tile;
         let f = t.factor as usize;
         let (sw, _) = t.sample_size();
-        let input = &ctx.inputs[0];
-        let (r, g, b, a) = (input.f32(0), input.f32(1), input.f32(2), input.f32(3));
+        let sw = sw as usize;
+        let ids = ctx.inputs[0].u32(0);
+        let input = &ctx.inputs[1];
+        let (r, g, b) = (input.f32(0), input.f32(1), input.f32(2));
         let stride = ctx.outputs[0].stride;
-        let y0 = ctx.outputs[0].y0;
+        let y0 = ctx.outputs[0].y0 as usize;
         let dst = ctx.outputs[0].rgba8_mut();
-        let norm = 1.0 / (f * f) as f32;
         let encode = |x: f32| if params.srgb { encoder.encode(x) } else { quantize(x) };
+        // Pixels no triangle touches are the background: encode it once.
+        let empty = match params.background {
+            Some(bg) => [encode(bg[0]), encode(bg[1]), encode(bg[2]), 255],
+            None => [0, 0, 0, 0],
+        };
+        let row_of = |py: usize| ((t.y as usize + py - y0) * stride + t.x as usize) * 4;
+        if setup.tile_is_empty(t.index) {
+            // No geometry in the tile: the background, row by row.
+            for py in 0..t.h as usize {
+                let o = row_of(py);
+                for px in dst[o..o + t.w as usize * 4].chunks_exact_mut(4) {
+                    px.copy_from_slice(&empty);
+                }
+            }
+            return Ok(());
+        }
+        let w = t.w as usize;
+        if f == 1 {
+            // One sample per pixel: row slices zipped, no bounds checks in
+            // the loop. Took the pass from 160 to about 40 native
+            // instructions per pixel on the default cube.
+            let alpha = params.opacity;
+            for py in 0..t.h as usize {
+                let (o, i) = (row_of(py), py * sw);
+                let src = ids[i..i + w].iter().zip(&r[i..i + w]).zip(&g[i..i + w]).zip(&b[i..i + w]);
+                for (out, (((&id, &r), &g), &b)) in dst[o..o + w * 4].chunks_exact_mut(4).zip(src) {
+                    let px: [u8; 4] = if id == NONE {
+                        empty
+                    } else {
+                        let (r, g, b) = (r.clamp(0.0, 1.0) * alpha, g.clamp(0.0, 1.0) * alpha, b.clamp(0.0, 1.0) * alpha);
+                        match params.background {
+                            Some(bg) => {
+                                let rest = 1.0 - alpha;
+                                [encode(r + bg[0] * rest), encode(g + bg[1] * rest), encode(b + bg[2] * rest), 255]
+                            }
+                            None => {
+                                let inv = 1.0 / alpha;
+                                [encode(r * inv), encode(g * inv), encode(b * inv), quantize(alpha)]
+                            }
+                        }
+                    };
+                    out.copy_from_slice(&px);
+                }
+            }
+            return Ok(());
+        }
+        let norm = 1.0 / (f * f) as f32;
         for py in 0..t.h as usize {
+            let row = row_of(py);
             for px in 0..t.w as usize {
-                let (mut cr, mut cg, mut cb, mut ca) = (0.0, 0.0, 0.0, 0.0);
+                let o = row + px * 4;
+                // Sum the covered samples (uncovered ones hold no colour).
+                let (mut cr, mut cg, mut cb, mut n) = (0.0f32, 0.0f32, 0.0f32, 0u32);
                 for sy in 0..f {
-                    let row = (py * f + sy) * sw as usize + px * f;
-                    for sx in 0..f {
-                        let i = row + sx;
-                        // Each sample is clamped before averaging: an HDR
-                        // highlight is white, not a blown-out smear.
-                        cr += r[i].clamp(0.0, 1.0);
-                        cg += g[i].clamp(0.0, 1.0);
-                        cb += b[i].clamp(0.0, 1.0);
-                        ca += a[i];
+                    let base = (py * f + sy) * sw + px * f;
+                    for i in base..base + f {
+                        if ids[i] != NONE {
+                            // Each sample is clamped before averaging: an
+                            // HDR highlight is white, not a blown-out smear.
+                            cr += r[i].clamp(0.0, 1.0);
+                            cg += g[i].clamp(0.0, 1.0);
+                            cb += b[i].clamp(0.0, 1.0);
+                            n += 1;
+                        }
                     }
                 }
+                if n == 0 {
+                    dst[o..o + 4].copy_from_slice(&empty);
+                    continue;
+                }
+                // Premultiplied by coverage × opacity.
                 let k = norm * params.opacity;
-                let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, ca * k);
-                let o = ((t.y as usize + py - y0 as usize) * stride + t.x as usize + px) * 4;
+                let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, n as f32 * k);
                 let px_out = match params.background {
                     Some(bg) => {
                         let rest = 1.0 - ca;
                         [encode(cr + bg[0] * rest), encode(cg + bg[1] * rest), encode(cb + bg[2] * rest), 255]
                     }
-                    None if ca > 0.0 => {
+                    None => {
                         let inv = 1.0 / ca;
                         [encode(cr * inv), encode(cg * inv), encode(cb * inv), quantize(ca)]
                     }
-                    None => [0, 0, 0, 0],
                 };
                 dst[o..o + 4].copy_from_slice(&px_out);
             }

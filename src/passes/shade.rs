@@ -1,7 +1,9 @@
 //! shade: Blinn-Phong lighting of each visible sample, once (deferred on the visibility buffer).
 //!
-//! Reads `raster.tri`. Writes `shade.color` (tile, f32 ×4: premultiplied
-//! r, g, b, a in the lighting space — linear when `gamma_correction` is on).
+//! Reads `raster.tri`. Writes `shade.color` (tile, f32 ×3: r, g, b in the
+//! lighting space — linear when `gamma_correction` is on) for the covered
+//! samples only; coverage is `raster.tri` itself, so uncovered samples and
+//! tiles with no geometry cost nothing.
 //! Never culled in a PNG render. Normals are interpolated per sample from
 //! the corner normals (smooth) or taken per face (flat); nothing is stored
 //! per sample but the triangle id, so flat shading allocates no normal plane.
@@ -53,7 +55,7 @@ pub struct Surface {
 /// integer (the default 32 costs 5 multiplies instead of a `powf`).
 #[inline]
 fn pow_any(x: f32, n: f32) -> f32 {
-    if n == libm::floorf(n) && (1.0..=1024.0).contains(&n) {
+    if n == n.floor() && (1.0..=1024.0).contains(&n) {
         let mut e = n as u32;
         let (mut base, mut acc) = (x, 1.0f32);
         while e > 0 {
@@ -111,14 +113,17 @@ impl ShadeParams {
 pub fn add(graph: &mut Graph, tri: PlaneId, setup: Arc<Setup>, surface: Arc<Surface>, params: ShadeParams) -> PlaneId {
     let mut pass = graph.pass("shade");
     pass.read(tri);
-    let color = pass.write("color", Format::F32, 4, Scope::Tile);
+    let color = pass.write("color", Format::F32, 3, Scope::Tile);
     pass.run(move |ctx| {
+        if setup.tile_is_empty(ctx.tile.index) {
+            return Ok(());
+        }
         let (tw, th) = ctx.tile.sample_size();
         let (ox, oy) = ctx.tile.sample_origin();
         let ids = ctx.inputs[0].u32(0);
         let mut out = ctx.outputs[0].f32_channels_mut();
-        let [r, g, b, a] = &mut out[..] else { crate::bail!("shade: expected 4 channels") };
-        shade_tile(&setup, &surface, &params, (ox, oy, tw, th), ids, [r, g, b, a]);
+        let [r, g, b] = &mut out[..] else { crate::bail!("shade: expected 3 channels") };
+        shade_tile(&setup, &surface, &params, (ox, oy, tw, th), ids, [r, g, b]);
         Ok(())
     });
     color
@@ -131,10 +136,10 @@ pub fn shade_tile(
     params: &ShadeParams,
     rect: (u32, u32, u32, u32),
     ids: &[u32],
-    out: [&mut &mut [f32]; 4],
+    out: [&mut &mut [f32]; 3],
 ) {
     let (ox, oy, tw, th) = rect;
-    let [r, g, b, a] = out;
+    let [r, g, b] = out;
     let one = 256i64;
     // The lit colour is constant over a triangle when nothing varies across
     // it (flat normal, no vertex colours, parallel view): cache it per id.
@@ -145,10 +150,6 @@ pub fn shade_tile(
             let i = (y * tw + x) as usize;
             let id = ids[i];
             if id == NONE {
-                r[i] = 0.0;
-                g[i] = 0.0;
-                b[i] = 0.0;
-                a[i] = 0.0;
                 continue;
             }
             let c = if constant && cached.0 == id {
@@ -202,7 +203,6 @@ pub fn shade_tile(
             r[i] = c[0];
             g[i] = c[1];
             b[i] = c[2];
-            a[i] = 1.0;
         }
     }
 }

@@ -1,7 +1,7 @@
 //! stroke: draws the visible triangle edges (`stroke: (color, width)`) over the shaded samples.
 //!
 //! Reads `raster.tri` and `shade.color` (tile). Writes `stroke.color` (tile,
-//! f32 ×4, premultiplied). Present only when the stroke has a colour and a
+//! f32 ×3, covered samples only, like `shade.color`). Present only when the stroke has a colour and a
 //! width. Each sample measures its screen distance to the nearest edge of
 //! its own triangle, so only visible edges are drawn (hidden lines removed
 //! by the depth test) and an edge shared by two triangles gets half its
@@ -24,9 +24,12 @@ pub struct StrokeParams {
 pub fn add(graph: &mut Graph, tri: PlaneId, color: PlaneId, setup: Arc<Setup>, params: StrokeParams) -> PlaneId {
     let mut pass = graph.pass("stroke");
     pass.read(tri).read(color);
-    let out = pass.write("color", Format::F32, 4, Scope::Tile);
+    let out = pass.write("color", Format::F32, 3, Scope::Tile);
     pass.run(move |ctx| {
         let t = ctx.tile;
+        if setup.tile_is_empty(t.index) {
+            return Ok(());
+        }
         let (tw, th) = t.sample_size();
         let (ox, oy) = t.sample_origin();
         let ids = ctx.inputs[0].u32(0);
@@ -37,20 +40,21 @@ pub fn add(graph: &mut Graph, tri: PlaneId, color: PlaneId, setup: Arc<Setup>, p
         for y in 0..th {
             for x in 0..tw {
                 let i = (y * tw + x) as usize;
-                let mut c = [src.f32(0)[i], src.f32(1)[i], src.f32(2)[i], src.f32(3)[i]];
                 let id = ids[i];
-                if id != NONE {
-                    let sx = (ox + x) as i64 * one + one / 2;
-                    let sy = (oy + y) as i64 * one + one / 2;
-                    let d = setup.edge_distance(id as usize, sx, sy);
-                    let cover = (half - d + 0.5).clamp(0.0, 1.0);
-                    if cover > 0.0 {
-                        for k in 0..3 {
-                            c[k] += (params.color[k] * c[3] - c[k]) * cover;
-                        }
+                if id == NONE {
+                    continue;
+                }
+                let mut c = [src.f32(0)[i], src.f32(1)[i], src.f32(2)[i]];
+                let sx = (ox + x) as i64 * one + one / 2;
+                let sy = (oy + y) as i64 * one + one / 2;
+                let d = setup.edge_distance(id as usize, sx, sy);
+                let cover = (half - d + 0.5).clamp(0.0, 1.0);
+                if cover > 0.0 {
+                    for k in 0..3 {
+                        c[k] += (params.color[k] - c[k]) * cover;
                     }
                 }
-                for k in 0..4 {
+                for k in 0..3 {
                     out[k][i] = c[k];
                 }
             }

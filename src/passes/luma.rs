@@ -1,0 +1,38 @@
+//! luma: the perceptual brightness of each encoded pixel, for FXAA's edge search.
+//!
+//! Reads `resolve.rgba` (frame, the tile only). Writes `luma.value` (frame,
+//! f32: luma of the premultiplied sRGB colour, 0..=1). Present only with
+//! FXAA. Computing it once per pixel, instead of for every neighbour FXAA
+//! visits, took FXAA on the default bunny from 50 M to about 15 M
+//! instructions (callgrind, native).
+
+use crate::graph::{Format, Graph, PlaneId, Scope};
+
+/// Rec. 601 weights on sRGB values, scaled by alpha so edges against a
+/// transparent background are found too.
+#[inline]
+pub fn luma(p: &[u8]) -> f32 {
+    (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32) * p[3] as f32 * (1.0 / (255.0 * 255.0))
+}
+
+pub fn add(graph: &mut Graph, rgba: PlaneId) -> PlaneId {
+    let mut pass = graph.pass("luma");
+    pass.read(rgba);
+    let out = pass.write("value", Format::F32, 1, Scope::Frame);
+    pass.run(move |ctx| {
+        let t = ctx.tile;
+        let w = ctx.frame.width as usize;
+        let src = ctx.inputs[0].rgba8();
+        let src_y0 = ctx.inputs[0].y0 as usize;
+        let y0 = ctx.outputs[0].y0 as usize;
+        let dst = ctx.outputs[0].f32_mut(0);
+        for y in t.y as usize..(t.y + t.h) as usize {
+            for x in t.x as usize..(t.x + t.w) as usize {
+                let i = (y - src_y0) * w + x;
+                dst[(y - y0) * w + x] = luma(&src[i * 4..i * 4 + 4]);
+            }
+        }
+        Ok(())
+    });
+    out
+}
