@@ -142,68 +142,94 @@ pub fn shade_tile(
     let [r, g, b] = out;
     let one = 256i64;
     // The lit colour is constant over a triangle when nothing varies across
-    // it (flat normal, no vertex colours, parallel view): cache it per id.
+    // it (flat normal, no vertex colours, parallel view).
     let constant = surface.smooth.is_none() && surface.vertex_colors.is_none() && params.view_dir.is_some();
-    let mut cached: (u32, [f32; 3]) = (NONE, [0.0; 3]);
-    for y in 0..th {
-        for x in 0..tw {
-            let i = (y * tw + x) as usize;
-            let id = ids[i];
-            if id == NONE {
-                continue;
+    let tw = tw as usize;
+    for y in 0..th as usize {
+        let row = y * tw;
+        let sy = (oy as i64 + y as i64) * one + one / 2;
+        let mut x = 0;
+        while x < tw {
+            let id = ids[row + x];
+            // The run of samples covered by the same sub-triangle.
+            let mut end = x + 1;
+            while end < tw && ids[row + end] == id {
+                end += 1;
             }
-            let c = if constant && cached.0 == id {
-                cached.1
-            } else {
-                let sub = id as usize;
-                let src = setup.source[sub];
-                let t = (src & !BACK_FACING) as usize;
-                let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
-                let bc = setup.barycentric(sub, ((ox + x) as i64) * one + one / 2, ((oy + y) as i64) * one + one / 2);
-                let tri = surface.indices[t];
-                let n = match &surface.smooth {
-                    Some(cn) => {
-                        let c = cn.corners[t];
-                        let mut n = Vec3::ZERO;
-                        for k in 0..3 {
-                            n += Vec3::from_array(cn.normals[c[k] as usize]) * bc[k];
-                        }
-                        n.normalize_or_zero()
+            if id != NONE {
+                // Everything the run needs from its triangle, fetched once.
+                let tri = TriangleData::new(setup, surface, params, id as usize);
+                if constant {
+                    let c = params.light(tri.base[0], tri.normal[0], Vec3::from_array(params.view_dir.unwrap_or([0.0, 0.0, 1.0])));
+                    r[row + x..row + end].fill(c[0]);
+                    g[row + x..row + end].fill(c[1]);
+                    b[row + x..row + end].fill(c[2]);
+                } else {
+                    for sx in x..end {
+                        let bc = setup.barycentric(id as usize, (ox as i64 + sx as i64) * one + one / 2, sy);
+                        let c = tri.shade(params, bc);
+                        r[row + sx] = c[0];
+                        g[row + sx] = c[1];
+                        b[row + sx] = c[2];
                     }
-                    None => surface.face_normals[t],
-                } * sign;
-                let base = match (&surface.vertex_colors, &surface.face_colors) {
-                    (Some(vc), _) => {
-                        let mut c = [0.0; 3];
-                        for k in 0..3 {
-                            let v = vc[tri[k] as usize];
-                            for j in 0..3 {
-                                c[j] += v[j] * bc[k];
-                            }
-                        }
-                        c
-                    }
-                    (None, Some(fc)) => fc[t],
-                    (None, None) => params.base,
-                };
-                let v = match params.view_dir {
-                    Some(v) => Vec3::from_array(v),
-                    None => {
-                        let mut p = Vec3::ZERO;
-                        for k in 0..3 {
-                            p += Vec3::from_array(surface.positions[tri[k] as usize]) * bc[k];
-                        }
-                        (Vec3::from_array(params.eye) - p).normalize_or_zero()
-                    }
-                };
-                let lit = params.light(base, n, v);
-                cached = (id, lit);
-                lit
-            };
-            r[i] = c[0];
-            g[i] = c[1];
-            b[i] = c[2];
+                }
+            }
+            x = end;
         }
+    }
+}
+
+/// One triangle's shading inputs, gathered once per run of samples.
+struct TriangleData {
+    /// Corner normals, facing the viewer (all three the face normal when flat).
+    normal: [Vec3; 3],
+    position: [Vec3; 3],
+    /// Corner base colours (all three equal unless the file has vertex colours).
+    base: [[f32; 3]; 3],
+    interpolate_base: bool,
+}
+
+impl TriangleData {
+    #[inline]
+    fn new(setup: &Setup, surface: &Surface, params: &ShadeParams, sub: usize) -> TriangleData {
+        let src = setup.source[sub];
+        let t = (src & !BACK_FACING) as usize;
+        let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
+        let tri = surface.indices[t];
+        let normal = match &surface.smooth {
+            Some(cn) => cn.corners[t].map(|c| Vec3::from_array(cn.normals[c as usize]) * sign),
+            None => [surface.face_normals[t] * sign; 3],
+        };
+        let position = tri.map(|v| Vec3::from_array(surface.positions[v as usize]));
+        let (base, interpolate_base) = match (&surface.vertex_colors, &surface.face_colors) {
+            (Some(vc), _) => (tri.map(|v| vc[v as usize]), true),
+            (None, Some(fc)) => ([fc[t]; 3], false),
+            (None, None) => ([params.base; 3], false),
+        };
+        TriangleData { normal, position, base, interpolate_base }
+    }
+
+    /// The lit colour at barycentric coordinates `bc`.
+    #[inline]
+    fn shade(&self, params: &ShadeParams, bc: [f32; 3]) -> [f32; 3] {
+        let n = (self.normal[0] * bc[0] + self.normal[1] * bc[1] + self.normal[2] * bc[2]).normalize_or_zero();
+        let base = if self.interpolate_base {
+            let mut c = [0.0; 3];
+            for j in 0..3 {
+                c[j] = self.base[0][j] * bc[0] + self.base[1][j] * bc[1] + self.base[2][j] * bc[2];
+            }
+            c
+        } else {
+            self.base[0]
+        };
+        let v = match params.view_dir {
+            Some(v) => Vec3::from_array(v),
+            None => {
+                let p = self.position[0] * bc[0] + self.position[1] * bc[1] + self.position[2] * bc[2];
+                (Vec3::from_array(params.eye) - p).normalize_or_zero()
+            }
+        };
+        params.light(base, n, v)
     }
 }
 
