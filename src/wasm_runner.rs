@@ -16,8 +16,10 @@ use wasmi::{Caller, Engine, Extern, Instance, Linker, Memory, Module, Store, Val
 
 use crate::{Error, Result};
 
-/// The fuel a call starts with: far more than any render needs (a 2000² bunny
-/// at `antialias: 4` stays below 10¹⁰), so running out means a runaway loop.
+/// The fuel a call starts with, about 1.1·10¹²: more than ten times the
+/// heaviest benchmark case ever measured (a 2000² bunny at `antialias: 4`,
+/// 7.5·10¹⁰ before the renderer was optimised), so running out means a
+/// runaway loop.
 pub const FUEL_BUDGET: u64 = 1 << 40;
 
 /// What the host keeps between the plugin's calls into `typst_env`.
