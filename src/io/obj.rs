@@ -192,14 +192,40 @@ struct Prescan {
 
 /// Ids by name in order of first use (the map is only looked up, never
 /// iterated, so ids are deterministic).
+/// Append `i` in decimal: `write!` cost 4.3 M of the bunny's 23 M prescan
+/// instructions (callgrind, native).
+fn push_index(text: &mut String, mut i: u64) {
+    let mut buf = [0u8; 20];
+    let mut k = buf.len();
+    loop {
+        k -= 1;
+        buf[k] = b'0' + (i % 10) as u8;
+        i /= 10;
+        if i == 0 {
+            break;
+        }
+    }
+    for &d in &buf[k..] {
+        text.push(d as char);
+    }
+}
+
 #[derive(Default)]
 struct Names {
     ids: HashMap<String, u16>,
+    /// The last name looked up: faces come in long runs of one group.
+    last: Option<(String, u16)>,
 }
 
 impl Names {
     fn id(&mut self, name: &str, names: &mut Vec<String>, what: &str, line: usize) -> Result<u16> {
+        if let Some((last, id)) = &self.last {
+            if last == name {
+                return Ok(*id);
+            }
+        }
         if let Some(&id) = self.ids.get(name) {
+            self.last = Some((name.to_string(), id));
             return Ok(id);
         }
         if names.len() > u16::MAX as usize {
@@ -208,6 +234,7 @@ impl Names {
         let id = names.len() as u16;
         names.push(name.to_string());
         self.ids.insert(name.to_string(), id);
+        self.last = Some((name.to_string(), id));
         Ok(id)
     }
 }
@@ -405,11 +432,12 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
                 p.lines.push(line_no as u32);
                 p.text.push('f');
                 for (v, vn) in &refs {
-                    match vn {
-                        Some(n) if opts.use_normals => write!(p.text, " {}//{}", v + 1, n + 1),
-                        _ => write!(p.text, " {}", v + 1),
+                    p.text.push(' ');
+                    push_index(&mut p.text, v + 1);
+                    if let (Some(n), true) = (vn, opts.use_normals) {
+                        p.text.push_str("//");
+                        push_index(&mut p.text, n + 1);
                     }
-                    .map_err(|_| crate::Error::new("OBJ: formatting failed"))?;
                 }
                 p.text.push('\n');
                 let g = match &group {
