@@ -441,9 +441,10 @@ fn table(
     ));
     match wasm {
         Some(path) => s.push_str(&format!(
-            "Wasm: `{}` in wasmi 2, one fresh instance per case. Fuel in millions: wasmi 2 charges \
-             1 per Wasm operator (`local.get` and `i32.const` included; `nop`, `block`, `end` free) \
-             and 1 per 64 bytes moved by bulk memory operations. *1st call*: the first render on the \
+            "Wasm: `{}` in wasmi 0.51, the engine Typst 0.14.2 runs plugins in, one fresh instance \
+             per case. Fuel in millions: wasmi 0.51 charges per instruction of its register-based \
+             code (several Wasm operators fuse into one) and per 64 bytes moved by bulk memory \
+             operations. *1st call*: the first render on the \
              instance, which also pays wasmi's lazy translation of the functions it reaches. \
              *parse+render* and *ms*: the later renders (ms = median wall time); *render*: a render \
              of the already parsed model, which is the later render itself if the plugin caches \
