@@ -281,12 +281,7 @@ mod tests {
     use crate::geometry::MeshBuilder;
 
     fn unit_cube() -> Mesh {
-        let mut b = MeshBuilder::default();
-        for i in 0..8 {
-            b.positions.push([(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]);
-        }
-        b.indices.push([0, 1, 2]);
-        b.finish()
+        MeshBuilder::cuboid([0.0; 3], [1.0; 3]).finish()
     }
 
     fn project(c: &Camera, p: DVec3) -> DVec3 {

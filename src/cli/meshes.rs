@@ -4,26 +4,7 @@ use maquette::geometry::{Mesh, MeshBuilder};
 
 /// A unit cube centred on the origin, faces wound counter-clockwise from outside.
 pub fn cube() -> Mesh {
-    let mut b = MeshBuilder::default();
-    // Corner k has coordinates (k & 1, k >> 1 & 1, k >> 2 & 1) shifted by -½.
-    for k in 0..8u32 {
-        let c = |bit: u32| if k >> bit & 1 == 1 { 0.5 } else { -0.5 };
-        b.positions.push([c(0), c(1), c(2)]);
-    }
-    // Each face's corners counter-clockwise seen from outside: -z, +z, -y, +y, -x, +x.
-    let faces: [[u32; 4]; 6] = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    for [a, b1, c, d] in faces {
-        b.indices.push([a, b1, c]);
-        b.indices.push([a, c, d]);
-    }
-    b.finish()
+    MeshBuilder::cuboid([-0.5; 3], [0.5; 3]).finish()
 }
 
 /// A binary STL of a torus around z (major radius 1, minor 0.35) with

@@ -118,27 +118,7 @@ mod tests {
 
     /// The unit cube [0,1]³ shifted by `at`, 12 outward-facing triangles.
     fn cube(at: [f64; 3]) -> Mesh {
-        let mut b = MeshBuilder::default();
-        for k in 0..8 {
-            b.positions.push([
-                at[0] + (k & 1) as f64,
-                at[1] + (k >> 1 & 1) as f64,
-                at[2] + (k >> 2 & 1) as f64,
-            ]);
-        }
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        for q in quads {
-            b.indices.push([q[0], q[1], q[2]]);
-            b.indices.push([q[0], q[2], q[3]]);
-        }
-        b.finish()
+        MeshBuilder::cuboid(at, [at[0] + 1.0, at[1] + 1.0, at[2] + 1.0]).finish()
     }
 
     fn close(a: f64, b: f64, tol: f64) -> bool {

@@ -71,6 +71,24 @@ pub struct MeshBuilder {
 }
 
 impl MeshBuilder {
+    /// An axis-aligned box from `lo` to `hi`: 8 vertices, 12 triangles wound
+    /// counter-clockwise seen from outside (for tests and `maquette plan`).
+    pub fn cuboid(lo: [f64; 3], hi: [f64; 3]) -> MeshBuilder {
+        let mut b = MeshBuilder::default();
+        // Corner k takes hi on axis j where bit j of k is set.
+        for k in 0..8u32 {
+            let c = |j: usize| if k >> j & 1 == 1 { hi[j] } else { lo[j] };
+            b.positions.push([c(0), c(1), c(2)]);
+        }
+        // Each face's corners counter-clockwise from outside: -z, +z, -y, +y, -x, +x.
+        let faces: [[u32; 4]; 6] = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+        for [a, b1, c, d] in faces {
+            b.indices.push([a, b1, c]);
+            b.indices.push([a, c, d]);
+        }
+        b
+    }
+
     /// Recentre on the bounding-box centre of the finite positions (in f64),
     /// drop faces that touch a non-finite vertex, and convert to f32.
     ///

@@ -110,16 +110,7 @@ mod tests {
 
     /// A closed unit cube, 12 triangles, counter-clockwise seen from outside.
     pub(crate) fn cube() -> Mesh {
-        let mut b = MeshBuilder::default();
-        for i in 0..8 {
-            b.positions.push([(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]);
-        }
-        let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-        for q in quads {
-            b.indices.push([q[0], q[1], q[2]]);
-            b.indices.push([q[0], q[2], q[3]]);
-        }
-        b.finish()
+        MeshBuilder::cuboid([0.0; 3], [1.0; 3]).finish()
     }
 
     #[test]
