@@ -59,12 +59,16 @@ impl SrgbEncoder {
             };
             *t = lin as f32;
         }
-        let first = (0..BUCKETS)
-            .map(|b| {
-                let x = b as f32 / BUCKETS as f32;
-                thresholds.iter().take_while(|t| x >= **t).count() as u8
-            })
-            .collect();
+        // One merge walk over buckets and thresholds (both ascending).
+        let mut first = Vec::with_capacity(BUCKETS);
+        let mut code = 0usize;
+        for b in 0..BUCKETS {
+            let x = b as f32 / BUCKETS as f32;
+            while x >= thresholds[code] {
+                code += 1;
+            }
+            first.push(code as u8);
+        }
         SrgbEncoder { thresholds, first }
     }
 

@@ -71,10 +71,10 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         hemisphere: config.ambient.hemisphere.map(|(s, g)| (space(s), space(g))),
         up: camera.up.as_vec3().to_array(),
         specular: config.specular,
-        shininess: config.shininess,
+        shininess: shade::Exponent::new(config.shininess),
         view_dir: (!camera.perspective).then(|| camera.to_eye(camera.target).as_vec3().to_array()),
         eye: camera.eye.as_vec3().to_array(),
-        fresnel: (config.fresnel.intensity, config.fresnel.power),
+        fresnel: (config.fresnel.intensity, shade::Exponent::new(config.fresnel.power)),
     };
 
     let mut graph = Graph::new(frame);
@@ -97,7 +97,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
     );
     let out = match config.antialias {
         Antialias::Fxaa => {
-            let l = luma::add(&mut graph, resolved);
+            let l = luma::add(&mut graph, resolved, setup.clone());
             fxaa::add(&mut graph, resolved, l, setup)
         }
         Antialias::Off | Antialias::Supersample(_) => resolved,

@@ -63,8 +63,8 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
                         let l = img.luma;
                         let wu = w as usize;
                         let (m, n, s, e, wl) = (l[i], l[i - wu], l[i + wu], l[i + 1], l[i - 1]);
-                        let hi = m.max(n).max(s).max(e).max(wl);
-                        let lo = m.min(n).min(s).min(e).min(wl);
+                        let hi = max(max(max(m, n), max(s, e)), wl);
+                        let lo = min(min(min(m, n), min(s, e)), wl);
                         if hi - lo < EDGE_MIN.max(hi * EDGE_REL) {
                             dst[o..o + 4].copy_from_slice(&src[i * 4..i * 4 + 4]);
                             continue;
@@ -77,6 +77,26 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
         Ok(())
     });
     out
+}
+
+/// Plain comparisons: lumas are never NaN, and `f32::max` pays for NaN
+/// handling (5.7 M of FXAA's 19.7 M native instructions on the bunny).
+#[inline]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
 }
 
 struct Image<'a> {
@@ -112,8 +132,8 @@ impl Image<'_> {
         } else {
             (self.luma(x, y), self.luma(x, y - 1), self.luma(x, y + 1), self.luma(x + 1, y), self.luma(x - 1, y))
         };
-        let hi = m.max(n).max(s).max(e).max(wl);
-        let lo = m.min(n).min(s).min(e).min(wl);
+        let hi = max(max(max(m, n), max(s, e)), wl);
+        let lo = min(min(min(m, n), min(s, e)), wl);
         let range = hi - lo;
         if range < EDGE_MIN.max(hi * EDGE_REL) {
             return self.get(x, y);

@@ -28,13 +28,13 @@ pub struct ShadeParams {
     pub hemisphere: Option<([f32; 3], [f32; 3])>,
     pub up: [f32; 3],
     pub specular: f32,
-    pub shininess: f32,
+    pub shininess: Exponent,
     /// Parallel projection: the unit vector towards the viewer; `None` for perspective.
     pub view_dir: Option<[f32; 3]>,
     /// Eye position in the mesh's local frame (perspective).
     pub eye: [f32; 3],
     /// Fresnel rim: intensity·(1 − n·v)^power added to every channel.
-    pub fresnel: (f32, f32),
+    pub fresnel: (f32, Exponent),
 }
 
 /// The per-triangle and per-vertex attributes the shader interpolates.
@@ -51,23 +51,40 @@ pub struct Surface {
     pub vertex_colors: Option<Vec<[f32; 3]>>,
 }
 
-/// `x^n` for the specular lobe and the rim: repeated squaring when `n` is a small
-/// integer (the default 32 costs 5 multiplies instead of a `powf`).
-#[inline]
-fn pow_any(x: f32, n: f32) -> f32 {
-    if n == n.floor() && (1.0..=1024.0).contains(&n) {
-        let mut e = n as u32;
-        let (mut base, mut acc) = (x, 1.0f32);
-        while e > 0 {
-            if e & 1 == 1 {
-                acc *= base;
-            }
-            base *= base;
-            e >>= 1;
+/// An exponent decided once per render: `x^n` by repeated squaring when
+/// `n` is a small integer (the default shininess 32 is 5 multiplies, not a
+/// `powf`), `powf` otherwise. Deciding per pixel cost 2 floor calls a pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Exponent {
+    Int(u32),
+    Real(f32),
+}
+
+impl Exponent {
+    pub fn new(n: f32) -> Exponent {
+        if n == n.floor() && (0.0..=1024.0).contains(&n) {
+            Exponent::Int(n as u32)
+        } else {
+            Exponent::Real(n)
         }
-        acc
-    } else {
-        libm::powf(x, n)
+    }
+
+    #[inline]
+    pub fn pow(self, x: f32) -> f32 {
+        match self {
+            Exponent::Int(mut e) => {
+                let (mut base, mut acc) = (x, 1.0f32);
+                while e > 0 {
+                    if e & 1 == 1 {
+                        acc *= base;
+                    }
+                    base *= base;
+                    e >>= 1;
+                }
+                acc
+            }
+            Exponent::Real(n) => libm::powf(x, n),
+        }
     }
 }
 
@@ -92,12 +109,12 @@ impl ShadeParams {
         };
         let spec = if ndl > 0.0 && self.specular > 0.0 {
             let h = (l + v).normalize_or_zero();
-            self.specular * pow_any(n.dot(h).max(0.0), self.shininess)
+            self.specular * self.shininess.pow(n.dot(h).max(0.0))
         } else {
             0.0
         };
         let rim = if self.fresnel.0 > 0.0 {
-            self.fresnel.0 * pow_any(1.0 - n.dot(v).clamp(0.0, 1.0), self.fresnel.1)
+            self.fresnel.0 * self.fresnel.1.pow(1.0 - n.dot(v).clamp(0.0, 1.0))
         } else {
             0.0
         };
@@ -245,10 +262,10 @@ mod tests {
             hemisphere: None,
             up: [0.0, 0.0, 1.0],
             specular: 0.5,
-            shininess: 8.0,
+            shininess: Exponent::new(8.0),
             view_dir: Some([0.0, 0.0, 1.0]),
             eye: [0.0; 3],
-            fresnel: (0.0, 5.0),
+            fresnel: (0.0, Exponent::new(5.0)),
         }
     }
 
@@ -270,14 +287,14 @@ mod tests {
     #[test]
     fn fresnel_brightens_grazing_angles_only() {
         let mut p = params();
-        p.fresnel = (0.3, 5.0);
+        p.fresnel = (0.3, Exponent::new(5.0));
         let facing = p.light(p.base, Vec3::Z, Vec3::Z);
-        p.fresnel = (0.0, 5.0);
+        p.fresnel = (0.0, Exponent::new(5.0));
         assert_eq!(facing, p.light(p.base, Vec3::Z, Vec3::Z));
-        p.fresnel = (0.3, 5.0);
+        p.fresnel = (0.3, Exponent::new(5.0));
         let n = Vec3::new(libm::sinf(1.2), 0.0, libm::cosf(1.2));
         let with = p.light(p.base, n, Vec3::Z);
-        p.fresnel = (0.0, 5.0);
+        p.fresnel = (0.0, Exponent::new(5.0));
         let without = p.light(p.base, n, Vec3::Z);
         let want = 0.3 * (1.0 - libm::cosf(1.2)).powf(5.0);
         assert!((with[0] - without[0] - want).abs() < 1e-6);
@@ -297,7 +314,8 @@ mod tests {
         for &n in &[1.0f32, 2.0, 5.0, 32.0, 100.0] {
             for i in 0..=20 {
                 let x = i as f32 / 20.0;
-                assert!((pow_any(x, n) - x.powf(n)).abs() < 1e-5);
+                assert!((Exponent::new(n).pow(x) - x.powf(n)).abs() < 1e-5);
+                assert!((Exponent::Real(n).pow(x) - x.powf(n)).abs() < 1e-5);
             }
         }
     }
