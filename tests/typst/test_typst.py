@@ -1,10 +1,9 @@
 """The Typst package end to end: the reference's examples compiled with a real Typst, and their images checked."""
 
-import pathlib
 
 import pytest
 
-from harness import MODELS, REPO, hue, mean_luma, must_compile, must_fail, compile_doc
+from harness import REPO, compile_doc, hue, mean_luma, must_compile, must_fail
 
 CUBE = '#let cube = read("data/cube.stl", encoding: none)\n'
 TEAPOT = '#let teapot = read("data/teapot.obj")\n'
