@@ -1,6 +1,5 @@
 """The Typst package end to end: the reference's examples compiled with a real Typst, and their images checked."""
 
-
 import pytest
 
 from harness import REPO, compile_doc, hue, mean_luma, must_compile, must_fail
