@@ -293,30 +293,78 @@ impl Setup {
     /// (`sx`, `sy`) (a sample centre) in the *original* triangle of sub-triangle `i`.
     #[inline]
     pub fn barycentric(&self, i: usize, sx: i64, sy: i64) -> [f32; 3] {
+        self.barycentric_run(i, sx, sy).get()
+    }
+
+    /// Barycentrics along a row starting at sample centre (`sx`, `sy`):
+    /// [`BaryRun::get`] then [`BaryRun::step`] one sample right. The edge
+    /// functions advance by integer steps, so every sample gets exactly what
+    /// [`Setup::barycentric`] gives it, for three adds instead of six
+    /// multiplies.
+    #[inline]
+    pub fn barycentric_run(&self, i: usize, sx: i64, sy: i64) -> BaryRun<'_> {
         let (x, y) = (self.xs[i], self.ys[i]);
-        let e = |a: usize, b: usize| {
+        // λ_k is proportional to the edge function of the opposite edge.
+        let mut e = [0i64; 3];
+        let mut step = [0i64; 3];
+        for (k, (a, b)) in [(1usize, 2usize), (2, 0), (0, 1)].into_iter().enumerate() {
             let (ax, ay) = (x[a] as i64, y[a] as i64);
             let (dx, dy) = (x[b] as i64 - ax, y[b] as i64 - ay);
-            (dx * (sy - ay) - dy * (sx - ax)) as f32
+            e[k] = dx * (sy - ay) - dy * (sx - ax);
+            step[k] = -dy * ONE;
+        }
+        let map = match self.clip_ref[i] {
+            IDENTITY => BaryMap::Identity,
+            SWAPPED => BaryMap::Swapped,
+            r => BaryMap::Clipped(&self.clip_bary[r as usize]),
         };
-        // λ_k is proportional to the edge function of the opposite edge;
-        // dividing by w_k makes it perspective-correct.
-        let iw = self.inv_w[i];
-        let q = [e(1, 2) * iw[0], e(2, 0) * iw[1], e(0, 1) * iw[2]];
+        BaryRun { e, step, inv_w: self.inv_w[i], map }
+    }
+}
+
+/// How a sub-triangle's barycentrics map to its original triangle's.
+#[derive(Clone, Copy, Debug)]
+pub enum BaryMap<'a> {
+    Identity,
+    Swapped,
+    Clipped(&'a [[f32; 3]; 3]),
+}
+
+/// Barycentric coordinates walking right along a row (see [`Setup::barycentric_run`]).
+#[derive(Clone, Copy, Debug)]
+pub struct BaryRun<'a> {
+    e: [i64; 3],
+    step: [i64; 3],
+    inv_w: [f32; 3],
+    map: BaryMap<'a>,
+}
+
+impl BaryRun<'_> {
+    /// The coordinates at the current sample.
+    #[inline]
+    pub fn get(&self) -> [f32; 3] {
+        // Dividing λ_k by w_k makes the interpolation perspective-correct.
+        let iw = self.inv_w;
+        let q = [self.e[0] as f32 * iw[0], self.e[1] as f32 * iw[1], self.e[2] as f32 * iw[2]];
         let s = q[0] + q[1] + q[2];
         let inv = if s != 0.0 { 1.0 / s } else { 0.0 };
         let l = [q[0] * inv, q[1] * inv, q[2] * inv];
-        match self.clip_ref[i] {
-            IDENTITY => l,
-            SWAPPED => [l[0], l[2], l[1]],
-            r => {
-                let b = &self.clip_bary[r as usize];
-                [
-                    l[0] * b[0][0] + l[1] * b[1][0] + l[2] * b[2][0],
-                    l[0] * b[0][1] + l[1] * b[1][1] + l[2] * b[2][1],
-                    l[0] * b[0][2] + l[1] * b[1][2] + l[2] * b[2][2],
-                ]
-            }
+        match self.map {
+            BaryMap::Identity => l,
+            BaryMap::Swapped => [l[0], l[2], l[1]],
+            BaryMap::Clipped(b) => [
+                l[0] * b[0][0] + l[1] * b[1][0] + l[2] * b[2][0],
+                l[0] * b[0][1] + l[1] * b[1][1] + l[2] * b[2][1],
+                l[0] * b[0][2] + l[1] * b[1][2] + l[2] * b[2][2],
+            ],
+        }
+    }
+
+    /// Move one sample right.
+    #[inline]
+    pub fn step(&mut self) {
+        for k in 0..3 {
+            self.e[k] += self.step[k];
         }
     }
 }

@@ -88,6 +88,19 @@ impl Exponent {
     }
 }
 
+/// `v / |v|`, or zero for a zero vector. glam's `normalize_or_zero` tests
+/// the reciprocal for finiteness: 3.1 M of the bunny's 22 M shade
+/// instructions (three normalisations a sample).
+#[inline]
+fn unit(v: Vec3) -> Vec3 {
+    let l2 = v.dot(v);
+    if l2 > 0.0 {
+        v * (1.0 / l2.sqrt())
+    } else {
+        Vec3::ZERO
+    }
+}
+
 impl ShadeParams {
     /// The lit colour of a surface point with unit normal `n` seen from unit direction `v`.
     #[inline]
@@ -108,7 +121,7 @@ impl ShadeParams {
             }
         };
         let spec = if ndl > 0.0 && self.specular > 0.0 {
-            let h = (l + v).normalize_or_zero();
+            let h = unit(l + v);
             self.specular * self.shininess.pow(n.dot(h).max(0.0))
         } else {
             0.0
@@ -182,12 +195,13 @@ pub fn shade_tile(
                     g[row + x..row + end].fill(c[1]);
                     b[row + x..row + end].fill(c[2]);
                 } else {
+                    let mut bary = setup.barycentric_run(id as usize, (ox as i64 + x as i64) * one + one / 2, sy);
                     for sx in x..end {
-                        let bc = setup.barycentric(id as usize, (ox as i64 + sx as i64) * one + one / 2, sy);
-                        let c = tri.shade(params, bc);
+                        let c = tri.shade(params, bary.get());
                         r[row + sx] = c[0];
                         g[row + sx] = c[1];
                         b[row + sx] = c[2];
+                        bary.step();
                     }
                 }
             }
@@ -229,7 +243,7 @@ impl TriangleData {
     /// The lit colour at barycentric coordinates `bc`.
     #[inline]
     fn shade(&self, params: &ShadeParams, bc: [f32; 3]) -> [f32; 3] {
-        let n = (self.normal[0] * bc[0] + self.normal[1] * bc[1] + self.normal[2] * bc[2]).normalize_or_zero();
+        let n = unit(self.normal[0] * bc[0] + self.normal[1] * bc[1] + self.normal[2] * bc[2]);
         let base = if self.interpolate_base {
             let mut c = [0.0; 3];
             for j in 0..3 {
@@ -243,7 +257,7 @@ impl TriangleData {
             Some(v) => Vec3::from_array(v),
             None => {
                 let p = self.position[0] * bc[0] + self.position[1] * bc[1] + self.position[2] * bc[2];
-                (Vec3::from_array(params.eye) - p).normalize_or_zero()
+                unit(Vec3::from_array(params.eye) - p)
             }
         };
         params.light(base, n, v)
