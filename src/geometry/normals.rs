@@ -30,6 +30,20 @@ pub fn face_normals(mesh: &Mesh) -> Vec<Vec3> {
         .collect()
 }
 
+/// acos to within 7e-5 rad (Abramowitz & Stegun 4.4.45), plain arithmetic:
+/// a corner's weight needs no more, and `libm::acosf` made up most of
+/// the normals' cost on a 1M-triangle mesh (perf, native).
+#[inline]
+fn acos_approx(x: f32) -> f32 {
+    let a = x.abs();
+    let r = (1.0 - a).sqrt() * (1.570_728_8 + a * (-0.212_114_4 + a * (0.074_261 - a * 0.018_729_3)));
+    if x >= 0.0 {
+        r
+    } else {
+        std::f32::consts::PI - r
+    }
+}
+
 /// Smooth normals split at `crease_degrees`.
 pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
     let nv = mesh.positions.len();
@@ -61,7 +75,7 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
         let p = |i: usize| Vec3::from_array(mesh.positions[t[i] as usize]);
         let (a, b, c) = (p(k), p((k + 1) % 3), p((k + 2) % 3));
         let (u, w) = ((b - a).normalize_or_zero(), (c - a).normalize_or_zero());
-        libm::acosf(u.dot(w).clamp(-1.0, 1.0))
+        acos_approx(u.dot(w).clamp(-1.0, 1.0))
     };
     let mut weight = vec![0f32; faces.len() * 3];
     for f in 0..faces.len() {
@@ -132,6 +146,14 @@ mod tests {
     }
 
     #[test]
+    fn the_angle_weights_follow_acos() {
+        for i in -100..=100 {
+            let x = i as f32 / 100.0;
+            assert!((acos_approx(x) - x.acos()).abs() < 1e-4, "{x}");
+        }
+    }
+
+    #[test]
     fn a_cube_keeps_its_faces_flat() {
         let m = cube();
         let n = corner_normals(&m, CREASE_DEGREES);
@@ -151,7 +173,7 @@ mod tests {
         assert_eq!(n.normals.len(), 8);
         for v in &n.normals {
             let v = Vec3::from_array(*v);
-            assert!((v.abs() - Vec3::splat(1.0 / 3f32.sqrt())).length() < 1e-5);
+            assert!((v.abs() - Vec3::splat(1.0 / 3f32.sqrt())).length() < 1e-4);
         }
     }
 }

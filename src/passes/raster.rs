@@ -155,8 +155,8 @@ impl Setup {
             // NDC → sample space (y down), snapped to 1/256 sample.
             let sx = (nx * 0.5 + 0.5) * sw as f32;
             let sy = (0.5 - ny * 0.5) * sh as f32;
-            x[k] = (sx * ONE as f32).round() as i32;
-            y[k] = (sy * ONE as f32).round() as i32;
+            x[k] = round(sx * ONE as f32);
+            y[k] = round(sy * ONE as f32);
         }
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
@@ -367,6 +367,13 @@ impl BaryRun<'_> {
             self.e[k] += self.step[k];
         }
     }
+}
+
+/// Round half away from zero, as `f32::round`, without its libm call
+/// (3% of a 1M-triangle render natively).
+#[inline]
+fn round(v: f32) -> i32 {
+    (v + if v >= 0.0 { 0.5 } else { -0.5 }) as i32
 }
 
 /// One Sutherland–Hodgman step: keep the part of `src` where `dist ≥ 0`.
