@@ -339,15 +339,17 @@ fn prescan(text: &str, opts: Options) -> Result<Prescan> {
             (first_line, Cow::Owned(std::mem::take(&mut joined)))
         };
         let line: &str = &logical;
-        // A `#` at the start of a word starts a comment (`1.#IND` is a number).
-        let cut = line
-            .char_indices()
-            .find(|&(i, c)| {
-                c == '#' && (i == 0 || line[..i].ends_with(|p: char| p.is_whitespace()))
-            })
+        // A `#` at the start of a word starts a comment (`1.#IND` is a
+        // number). Bytes, not chars: `#` and the separators are ASCII, and
+        // decoding every char cost more than the rest of the line's work.
+        let bytes = line.as_bytes();
+        let cut = bytes
+            .iter()
+            .enumerate()
+            .find(|&(i, &c)| c == b'#' && (i == 0 || bytes[i - 1].is_ascii_whitespace()))
             .map_or(line.len(), |(i, _)| i);
         let line = &line[..cut];
-        let mut words = line.split_whitespace();
+        let mut words = line.split_ascii_whitespace();
         let keyword = words.next().unwrap_or("");
         match keyword {
             "v" => {
