@@ -10,7 +10,7 @@ use glam::Vec3;
 use crate::camera::{self, Camera};
 use crate::color::decode_rgb;
 use crate::config::{Antialias, Config, OutputFormat, Rgb};
-use crate::geometry::normals::{corner_normals, face_normals, CREASE_DEGREES};
+use crate::geometry::normals::face_normals;
 use crate::geometry::orient::is_inside_out;
 use crate::geometry::Mesh;
 use crate::graph::{FrameSize, Graph};
@@ -59,7 +59,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         positions: mesh.positions.clone(),
         indices: mesh.indices.clone(),
         face_normals: face_normals(mesh),
-        smooth: config.smooth.then(|| corner_normals(mesh, CREASE_DEGREES)),
+        smooth: config.smooth.then(|| mesh.corner_normals()),
         face_colors: mesh.face_colors.as_ref().map(|v| v.iter().map(|c| space3(*c)).collect()),
         vertex_colors: mesh.vertex_colors.as_ref().map(|v| v.iter().map(|c| space3(*c)).collect()),
     });

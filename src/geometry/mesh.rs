@@ -1,12 +1,16 @@
 //! The mesh: structure-of-arrays vertex and face attributes, recentred in f64.
 
+use std::sync::{Arc, OnceLock};
+
+use super::normals::{corner_normals, CornerNormals, CREASE_DEGREES};
+
 /// A triangle mesh (or a point set, when `indices` is empty) with one `Vec`
 /// per attribute.
 ///
 /// Positions are stored relative to `origin` (the bounding-box centre of the
 /// file's coordinates, computed in f64), so a model far from the origin keeps
 /// its f32 precision. World position = `origin + positions[i]`.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Mesh {
     /// Vertex positions relative to `origin`.
     pub positions: Vec<[f32; 3]>,
@@ -28,9 +32,37 @@ pub struct Mesh {
     pub material_names: Vec<String>,
     /// Vertices or faces dropped because a coordinate was NaN or infinite.
     pub skipped_nonfinite: usize,
+    /// Smooth normals, computed on first use and kept with the mesh, so a
+    /// model the plugin has cached is not re-analysed for every render
+    /// (5 M native instructions of each bunny render).
+    pub(crate) corner_normals: OnceLock<Arc<CornerNormals>>,
+}
+
+/// Meshes are equal by their data; the derived-data cache does not count.
+impl PartialEq for Mesh {
+    fn eq(&self, other: &Mesh) -> bool {
+        self.positions == other.positions
+            && self.origin == other.origin
+            && self.normals == other.normals
+            && self.vertex_colors == other.vertex_colors
+            && self.indices == other.indices
+            && self.face_colors == other.face_colors
+            && self.face_groups == other.face_groups
+            && self.group_names == other.group_names
+            && self.face_materials == other.face_materials
+            && self.material_names == other.material_names
+            && self.skipped_nonfinite == other.skipped_nonfinite
+    }
 }
 
 impl Mesh {
+    /// Smooth normals split at the default crease angle, computed once.
+    pub fn corner_normals(&self) -> Arc<CornerNormals> {
+        self.corner_normals
+            .get_or_init(|| Arc::new(corner_normals(self, CREASE_DEGREES)))
+            .clone()
+    }
+
     pub fn triangle_count(&self) -> usize {
         self.indices.len()
     }
@@ -164,6 +196,7 @@ impl MeshBuilder {
             material_names: self.material_names,
             indices,
             skipped_nonfinite: self.skipped_nonfinite + nonfinite_vertices.max(dropped_faces),
+            corner_normals: OnceLock::new(),
         }
     }
 }

@@ -44,7 +44,7 @@ pub struct Surface {
     pub indices: Vec<[u32; 3]>,
     pub face_normals: Vec<Vec3>,
     /// Smooth shading: the corner normals; `None` for flat shading.
-    pub smooth: Option<CornerNormals>,
+    pub smooth: Option<Arc<CornerNormals>>,
     /// Per-face base colours in the lighting space.
     pub face_colors: Option<Vec<[f32; 3]>>,
     /// Per-vertex base colours in the lighting space.
