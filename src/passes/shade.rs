@@ -175,6 +175,8 @@ pub fn shade_tile(
     // it (flat normal, no vertex colours, parallel view).
     let constant = surface.smooth.is_none() && surface.vertex_colors.is_none() && params.view_dir.is_some();
     let tw = tw as usize;
+    let mut cache: Vec<(u32, TriangleData)> = Vec::new();
+    cache.resize_with(CACHE, || (NONE, TriangleData::default()));
     for y in 0..th as usize {
         let row = y * tw;
         let sy = (oy as i64 + y as i64) * one + one / 2;
@@ -187,8 +189,13 @@ pub fn shade_tile(
                 end += 1;
             }
             if id != NONE {
-                // Everything the run needs from its triangle, fetched once.
-                let tri = TriangleData::new(setup, surface, params, id as usize);
+                // Everything the run needs from its triangle, fetched once
+                // per tile: a triangle's runs on later rows find it here.
+                let slot = &mut cache[id as usize % CACHE];
+                if slot.0 != id {
+                    *slot = (id, TriangleData::new(setup, surface, params, id as usize));
+                }
+                let tri = &slot.1;
                 if constant {
                     let c = params.light(tri.base[0], tri.normal[0], Vec3::from_array(params.view_dir.unwrap_or([0.0, 0.0, 1.0])));
                     r[row + x..row + end].fill(c[0]);
@@ -210,7 +217,12 @@ pub fn shade_tile(
     }
 }
 
-/// One triangle's shading inputs, gathered once per run of samples.
+/// Slots of shade's per-tile cache of triangle data (direct-mapped by id).
+/// 64 slots: a 64-sample tile row meets few more triangles than that.
+const CACHE: usize = 64;
+
+/// One triangle's shading inputs, gathered once per tile.
+#[derive(Default)]
 struct TriangleData {
     /// Corner normals, facing the viewer (all three the face normal when flat).
     normal: [Vec3; 3],
