@@ -84,14 +84,6 @@ fn supersampling_is_deterministic_and_softens_edges() {
 }
 
 #[test]
-fn scratch_review_cube_without_culling() {
-    let mut c = Config::default();
-    c.cull_backface = false;
-    let img = image(&model("cube.stl"), &c);
-    save("cube_noculling", &img);
-}
-
-#[test]
 fn stroke_draws_the_visible_edges_only() {
     let mesh = model("cube.stl");
     let mut c = Config::default();
@@ -116,14 +108,25 @@ fn stroke_draws_the_visible_edges_only() {
 }
 
 #[test]
-fn scratch_rubi_azimuths() {
-    let mesh = model("rubi_blender.ply");
-    for az in [0, 45, 90, 135, 180, 225, 270, 315] {
-        let mut c = Config::default();
-        c.azimuth = Some(az as f64);
-        c.elevation = Some(25.0);
-        c.width = 160;
-        c.height = 160;
-        save(&format!("rubi_{az}"), &image(&mesh, &c));
-    }
+fn tiny_and_oversized_frames() {
+    let mesh = model("cube.stl");
+    let mut c = Config::default();
+    c.width = 1;
+    c.height = 1;
+    let img = image(&mesh, &c);
+    assert_eq!((img.width, img.height, img.rgba.len()), (1, 1, 4));
+    c.width = 16384;
+    c.height = 8192;
+    let err = render(&mesh, &c).err().expect("too large");
+    assert!(err.0.contains("16384 × 8192") && err.0.contains("8192 × 8192"), "{err}");
+}
+
+#[test]
+fn point_clouds_and_empty_models_are_clear_errors() {
+    let scan = model("rubi_scan.ply");
+    let err = render(&scan, &Config::default()).err().expect("point set");
+    assert!(err.0.contains("point cloud") && err.0.contains("not supported yet"), "{err}");
+    let empty = maquette::geometry::MeshBuilder::default().finish();
+    let err = render(&empty, &Config::default()).err().expect("empty");
+    assert!(err.0.contains("no triangles"), "{err}");
 }
