@@ -74,7 +74,9 @@ impl Graph {
                 stages.push(Stage { passes: Vec::new() });
                 written_here.clear();
             }
-            stages.last_mut().map(|s| s.passes.push(i));
+            if let Some(s) = stages.last_mut() {
+                s.passes.push(i);
+            }
             stage_of_pass.push(stages.len() - 1);
             written_here.extend(&p.writes);
         }
@@ -136,19 +138,15 @@ impl Graph {
                 };
                 let start = (0..formats.len()).find(|&k| fits(k)).unwrap_or_else(|| {
                     let k = formats.len();
-                    formats.extend(std::iter::repeat(d.format).take(c));
-                    free_after.extend(std::iter::repeat(0).take(c));
+                    formats.extend(std::iter::repeat_n(d.format, c));
+                    free_after.extend(std::iter::repeat_n(0, c));
                     k
                 });
-                // A fresh slot starts "free after 0", so mark it busy until `end`.
-                for j in start..start + c {
-                    free_after[j] = end;
-                }
+                // Busy until the plane's last use.
+                free_after[start..start + c].fill(end);
                 slot[w.0] = start;
             }
         }
-        // Slots appended with free_after 0 could be taken by a plane written in
-        // pass/stage 0 a second time; `fits` uses `< now`, so pass 0 never reuses.
 
         Ok(Plan {
             frame: self.frame,

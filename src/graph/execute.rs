@@ -5,7 +5,7 @@ use std::sync::Mutex;
 use smallvec::SmallVec;
 
 use super::plane::{Buffer, ChanMut, PlaneMut, PlaneRef};
-use super::{tiles, Format, PassCtx, Plan, PlaneDesc, PlaneId, Scope, TILE};
+use super::{tiles, PassCtx, Plan, PlaneDesc, PlaneId, Scope, TILE};
 use crate::{Error, Result};
 
 /// A complete plane handed to an [`Observer`]: tile planes are assembled over
@@ -280,12 +280,5 @@ fn copy_tile(src: &Buffer, dst: &mut Buffer, tile: tiles::TileRect, frame_w: usi
         (Buffer::U32(s), Buffer::U32(d)) => rows(s, d, tw, th, ox, oy, frame_w, 1),
         (Buffer::Rgba8(s), Buffer::Rgba8(d)) => rows(s, d, tw, th, ox, oy, frame_w, 4),
         _ => {}
-    }
-}
-
-impl Format {
-    /// Whether a plane of this format can be shown as an image directly.
-    pub fn is_color(self) -> bool {
-        self == Format::Rgba8
     }
 }
