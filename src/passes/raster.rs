@@ -341,7 +341,7 @@ pub struct BaryRun<'a> {
 
 impl BaryRun<'_> {
     /// The coordinates at the current sample.
-    #[inline]
+    #[inline(always)]
     pub fn get(&self) -> [f32; 3] {
         // Dividing λ_k by w_k makes the interpolation perspective-correct.
         let iw = self.inv_w;
@@ -361,7 +361,7 @@ impl BaryRun<'_> {
     }
 
     /// Move one sample right.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self) {
         for k in 0..3 {
             self.e[k] += self.step[k];

@@ -69,7 +69,7 @@ impl Exponent {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn pow(self, x: f32) -> f32 {
         match self {
             Exponent::Int(mut e) => {
@@ -91,7 +91,7 @@ impl Exponent {
 /// `v / |v|`, or zero for a zero vector. glam's `normalize_or_zero` tests
 /// the reciprocal for finiteness: 3.1 M of the bunny's 22 M shade
 /// instructions (three normalisations a sample).
-#[inline]
+#[inline(always)]
 fn unit(v: Vec3) -> Vec3 {
     let l2 = v.dot(v);
     if l2 > 0.0 {
@@ -103,7 +103,7 @@ fn unit(v: Vec3) -> Vec3 {
 
 impl ShadeParams {
     /// The lit colour of a surface point with unit normal `n` seen from unit direction `v`.
-    #[inline]
+    #[inline(always)]
     pub fn light(&self, base: [f32; 3], n: Vec3, v: Vec3) -> [f32; 3] {
         let l = Vec3::from_array(self.light);
         let ndl = n.dot(l);
@@ -230,6 +230,9 @@ struct TriangleData {
     /// Corner base colours (all three equal unless the file has vertex colours).
     base: [[f32; 3]; 3],
     interpolate_base: bool,
+    /// All three corner normals are the same (a flat face of a CAD model):
+    /// no per-sample interpolation and normalisation (9% of the cube's fuel).
+    flat: bool,
 }
 
 impl TriangleData {
@@ -249,13 +252,20 @@ impl TriangleData {
             (None, Some(fc)) => ([fc[t]; 3], false),
             (None, None) => ([params.base; 3], false),
         };
-        TriangleData { normal, position, base, interpolate_base }
+        // Equal up to rounding: corners summing a face's two triangles or one
+        // differ in the last bits.
+        let flat = (normal[0] - normal[1]).length_squared() < 1e-12 && (normal[1] - normal[2]).length_squared() < 1e-12;
+        TriangleData { normal, position, base, interpolate_base, flat }
     }
 
     /// The lit colour at barycentric coordinates `bc`.
-    #[inline]
+    #[inline(always)]
     fn shade(&self, params: &ShadeParams, bc: [f32; 3]) -> [f32; 3] {
-        let n = unit(self.normal[0] * bc[0] + self.normal[1] * bc[1] + self.normal[2] * bc[2]);
+        let n = if self.flat {
+            self.normal[0]
+        } else {
+            unit(self.normal[0] * bc[0] + self.normal[1] * bc[1] + self.normal[2] * bc[2])
+        };
         let base = if self.interpolate_base {
             let mut c = [0.0; 3];
             for j in 0..3 {
