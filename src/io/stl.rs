@@ -140,6 +140,24 @@ fn five(v: u16, shift: u16) -> f32 {
 
 /// Read already size-checked binary parts; the caller guarantees that
 /// `start + 84 + 50 * count <= bytes.len()` for every part.
+/// The facet wound so its vertices turn counter-clockwise around the
+/// facet's stored normal. The format asks for both; many writers get the
+/// order wrong and the normal right (the reference's own `cube.stl`), or mix
+/// the two, so where they disagree the stored normal wins. A zero or
+/// non-finite normal leaves the order as written.
+fn wind_along(tri: [u32; 3], positions: &[[f64; 3]], normal: [f64; 3]) -> [u32; 3] {
+    let p = |i: u32| positions[i as usize];
+    let (a, b, c) = (p(tri[0]), p(tri[1]), p(tri[2]));
+    let (u, v) = ([b[0] - a[0], b[1] - a[1], b[2] - a[2]], [c[0] - a[0], c[1] - a[1], c[2] - a[2]]);
+    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let d = n[0] * normal[0] + n[1] * normal[1] + n[2] * normal[2];
+    if d < 0.0 {
+        [tri[0], tri[2], tri[1]]
+    } else {
+        tri
+    }
+}
+
 fn binary(parts: &[Part], bytes: &[u8]) -> Mesh {
     let total: usize = parts.iter().map(|p| p.count as usize).sum();
     let mut b = MeshBuilder::default();
@@ -163,7 +181,8 @@ fn binary(parts: &[Part], bytes: &[u8]) -> Mesh {
                 let p = [read(v) as f64, read(v + 4) as f64, read(v + 8) as f64];
                 *corner = welder.index(&mut b, p);
             }
-            b.indices.push(tri);
+            let normal = [read(at) as f64, read(at + 4) as f64, read(at + 8) as f64];
+            b.indices.push(wind_along(tri, &b.positions, normal));
             let a = [bytes[at + 48], bytes[at + 49]];
             attrs.push(if part.big_endian {
                 u16::from_be_bytes(a)
@@ -370,7 +389,7 @@ fn ascii(bytes: &[u8]) -> Result<Mesh> {
                 ),
             }
             t.expect("normal")?;
-            t.point()?;
+            let normal = t.point()?;
             t.expect("outer")?;
             t.expect("loop")?;
             let mut tri = [0u32; 3];
@@ -381,7 +400,7 @@ fn ascii(bytes: &[u8]) -> Result<Mesh> {
             }
             t.expect("endloop")?;
             t.expect("endfacet")?;
-            b.indices.push(tri);
+            b.indices.push(wind_along(tri, &b.positions, normal));
             if let Some(s) = solids.last_mut() {
                 s.1 += 1;
             }
@@ -440,6 +459,17 @@ mod tests {
 
     const A: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     const B: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+
+    #[test]
+    fn facets_are_wound_along_their_stored_normals() {
+        // Counter-clockwise about +z as written; the normal says -z.
+        let text = "solid t\n facet normal 0 0 -1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n  endloop\n endfacet\nendsolid t\n";
+        let m = parse(text.as_bytes()).unwrap();
+        assert_eq!(m.indices, vec![[0, 2, 1]]);
+        // A zero normal keeps the written order.
+        let m = parse(text.replace("0 0 -1", "0 0 0").as_bytes()).unwrap();
+        assert_eq!(m.indices, vec![[0, 1, 2]]);
+    }
 
     #[test]
     fn ascii_triangle_and_uppercase() {
