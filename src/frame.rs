@@ -10,8 +10,6 @@ use glam::Vec3;
 use crate::camera::{self, Camera};
 use crate::color::decode_rgb;
 use crate::config::{Antialias, Config, OutputFormat, Rgb};
-use crate::geometry::normals::face_normals;
-use crate::geometry::orient::is_inside_out;
 use crate::geometry::Mesh;
 use crate::graph::{FrameSize, Graph};
 use crate::passes::{fxaa, luma, raster, resolve, shade, stroke};
@@ -49,7 +47,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         mesh,
         camera.view_proj_f32(),
         frame,
-        raster::RasterParams { cull_backface: config.cull_backface, flip_winding: is_inside_out(mesh) },
+        raster::RasterParams { cull_backface: config.cull_backface, flip_winding: mesh.is_inside_out() },
     ));
 
     // Colours live in the lighting space: linear when gamma_correction is on.
@@ -58,7 +56,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
     let surface = Arc::new(shade::Surface {
         positions: mesh.positions.clone(),
         indices: mesh.indices.clone(),
-        face_normals: face_normals(mesh),
+        face_normals: mesh.face_normals(),
         smooth: config.smooth.then(|| mesh.corner_normals()),
         face_colors: mesh.face_colors.as_ref().map(|v| v.iter().map(|c| space3(*c)).collect()),
         vertex_colors: mesh.vertex_colors.as_ref().map(|v| v.iter().map(|c| space3(*c)).collect()),

@@ -2,7 +2,10 @@
 
 use std::sync::{Arc, OnceLock};
 
-use super::normals::{corner_normals, CornerNormals, CREASE_DEGREES};
+use glam::Vec3;
+
+use super::normals::{corner_normals, face_normals, CornerNormals, CREASE_DEGREES};
+use super::orient::is_inside_out;
 
 /// A triangle mesh (or a point set, when `indices` is empty) with one `Vec`
 /// per attribute.
@@ -36,6 +39,9 @@ pub struct Mesh {
     /// model the plugin has cached is not re-analysed for every render
     /// (5 M native instructions of each bunny render).
     pub(crate) corner_normals: OnceLock<Arc<CornerNormals>>,
+    /// Unit face normals and the inside-out test, likewise kept.
+    pub(crate) face_normals: OnceLock<Arc<Vec<Vec3>>>,
+    pub(crate) inside_out: OnceLock<bool>,
 }
 
 /// Meshes are equal by their data; the derived-data cache does not count.
@@ -56,6 +62,16 @@ impl PartialEq for Mesh {
 }
 
 impl Mesh {
+    /// Unit face normals, computed once.
+    pub fn face_normals(&self) -> Arc<Vec<Vec3>> {
+        self.face_normals.get_or_init(|| Arc::new(face_normals(self))).clone()
+    }
+
+    /// Whether the closed surface is wound clockwise seen from outside, computed once.
+    pub fn is_inside_out(&self) -> bool {
+        *self.inside_out.get_or_init(|| is_inside_out(self))
+    }
+
     /// Smooth normals split at the default crease angle, computed once.
     pub fn corner_normals(&self) -> Arc<CornerNormals> {
         self.corner_normals
@@ -197,6 +213,8 @@ impl MeshBuilder {
             indices,
             skipped_nonfinite: self.skipped_nonfinite + nonfinite_vertices.max(dropped_faces),
             corner_normals: OnceLock::new(),
+            face_normals: OnceLock::new(),
+            inside_out: OnceLock::new(),
         }
     }
 }

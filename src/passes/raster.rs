@@ -93,15 +93,18 @@ impl Setup {
         let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
         for (t, tri) in mesh.indices.iter().enumerate() {
             let v = tri.map(|i| clip[i as usize]);
-            // Trivial reject: all three vertices outside one plane.
-            let outside = |f: &dyn Fn(Vec4) -> bool| f(v[0]) && f(v[1]) && f(v[2]);
-            if outside(&|p| p.z < 0.0)
-                || outside(&|p| p.z > p.w)
-                || outside(&|p| p.x > p.w)
-                || outside(&|p| p.x < -p.w)
-                || outside(&|p| p.y > p.w)
-                || outside(&|p| p.y < -p.w)
-            {
+            // Trivial reject: all three vertices outside one plane. One
+            // outcode per vertex, ANDed (a closure per plane, called through
+            // `dyn Fn`, cost a third of setup on a 1M-triangle mesh).
+            let code = |p: Vec4| {
+                (p.z < 0.0) as u8
+                    | ((p.z > p.w) as u8) << 1
+                    | ((p.x > p.w) as u8) << 2
+                    | ((p.x < -p.w) as u8) << 3
+                    | ((p.y > p.w) as u8) << 4
+                    | ((p.y < -p.w) as u8) << 5
+            };
+            if code(v[0]) & code(v[1]) & code(v[2]) != 0 {
                 continue;
             }
             let inside_all = v.iter().all(|p| {

@@ -42,7 +42,7 @@ pub struct ShadeParams {
 pub struct Surface {
     pub positions: Vec<[f32; 3]>,
     pub indices: Vec<[u32; 3]>,
-    pub face_normals: Vec<Vec3>,
+    pub face_normals: Arc<Vec<Vec3>>,
     /// Smooth shading: the corner normals; `None` for flat shading.
     pub smooth: Option<Arc<CornerNormals>>,
     /// Per-face base colours in the lighting space.
