@@ -67,6 +67,10 @@ pub fn add(graph: &mut Graph, tri: PlaneId, color: PlaneId, setup: Arc<Setup>, p
                 for (out, (((&id, &r), &g), &b)) in dst[o..o + w * 4].chunks_exact_mut(4).zip(src) {
                     let px: [u8; 4] = if id == NONE {
                         empty
+                    } else if alpha == 1.0 {
+                        // An opaque model hides the background: encode (which
+                        // clamps) and done. Half the pass's cost on the cube.
+                        [encode(r), encode(g), encode(b), 255]
                     } else {
                         let (r, g, b) = (r.clamp(0.0, 1.0) * alpha, g.clamp(0.0, 1.0) * alpha, b.clamp(0.0, 1.0) * alpha);
                         match params.background {

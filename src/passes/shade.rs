@@ -171,9 +171,6 @@ pub fn shade_tile(
     let (ox, oy, tw, th) = rect;
     let [r, g, b] = out;
     let one = 256i64;
-    // The lit colour is constant over a triangle when nothing varies across
-    // it (flat normal, no vertex colours, parallel view).
-    let constant = surface.smooth.is_none() && surface.vertex_colors.is_none() && params.view_dir.is_some();
     let tw = tw as usize;
     let mut cache: Vec<(u32, TriangleData)> = Vec::new();
     cache.resize_with(CACHE, || (NONE, TriangleData::default()));
@@ -196,8 +193,7 @@ pub fn shade_tile(
                     *slot = (id, TriangleData::new(setup, surface, params, id as usize));
                 }
                 let tri = &slot.1;
-                if constant {
-                    let c = params.light(tri.base[0], tri.normal[0], Vec3::from_array(params.view_dir.unwrap_or([0.0, 0.0, 1.0])));
+                if let Some(c) = tri.constant {
                     r[row + x..row + end].fill(c[0]);
                     g[row + x..row + end].fill(c[1]);
                     b[row + x..row + end].fill(c[2]);
@@ -231,8 +227,11 @@ struct TriangleData {
     base: [[f32; 3]; 3],
     interpolate_base: bool,
     /// All three corner normals are the same (a flat face of a CAD model):
-    /// no per-sample interpolation and normalisation (9% of the cube's fuel).
+    /// no per-sample interpolation and normalisation.
     flat: bool,
+    /// The lit colour when nothing varies across the triangle (flat
+    /// normal, no vertex colours, parallel view), lit once per tile.
+    constant: Option<[f32; 3]>,
 }
 
 impl TriangleData {
@@ -255,7 +254,13 @@ impl TriangleData {
         // Equal up to rounding: corners summing a face's two triangles or one
         // differ in the last bits.
         let flat = (normal[0] - normal[1]).length_squared() < 1e-12 && (normal[1] - normal[2]).length_squared() < 1e-12;
-        TriangleData { normal, position, base, interpolate_base, flat }
+        let mut tri = TriangleData { normal, position, base, interpolate_base, flat, constant: None };
+        if flat && !interpolate_base {
+            if let Some(v) = params.view_dir {
+                tri.constant = Some(params.light(tri.base[0], tri.normal[0], Vec3::from_array(v)));
+            }
+        }
+        tri
     }
 
     /// The lit colour at barycentric coordinates `bc`.
