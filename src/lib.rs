@@ -15,6 +15,7 @@ pub mod graph;
 pub mod info;
 pub mod io;
 pub mod passes;
+pub mod probe;
 pub mod render;
 
 #[cfg(feature = "typst-plugin")]

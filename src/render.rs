@@ -40,9 +40,10 @@ pub fn render_observed(mesh: &Mesh, config: &Config, observer: &mut Observer) ->
 }
 
 fn render_with(mesh: &Mesh, config: &Config, observer: Option<&mut Observer>) -> Result<Output> {
-    let f = frame::build(mesh, config)?;
-    let size = f.graph.frame;
-    let plan = f.graph.compile()?;
+    let (size, plan) = crate::probe::within("build", || {
+        let f = frame::build(mesh, config)?;
+        Ok::<_, crate::Error>((f.graph.frame, f.graph.compile()?))
+    })?;
     let mut out = match observer {
         Some(obs) => plan.execute_observed(obs)?,
         None => plan.execute()?,

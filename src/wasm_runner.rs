@@ -31,6 +31,10 @@ struct HostState {
     output: Vec<u8>,
     /// A host function that could not do its job (a pointer out of bounds).
     fault: Option<String>,
+    /// Fuel per probe span of the call in progress (a `fuel-probe` build),
+    /// in order of first entry, and the open spans with their fuel at entry.
+    spans: Vec<(String, u64)>,
+    open: Vec<(String, u64)>,
 }
 
 /// The built plugin, instantiated once, ready for calls.
@@ -51,6 +55,9 @@ pub struct Call {
     pub wall: Duration,
     /// Linear memory size after the call, in bytes.
     pub memory_bytes: usize,
+    /// Fuel spent inside each probe span (`parse`, `build`, each pass),
+    /// summed over tiles; empty unless the plugin is a `fuel-probe` build.
+    pub spans: Vec<(String, u64)>,
 }
 
 /// Why a call gave no bytes.
@@ -107,6 +114,7 @@ impl WasmPlugin {
                     send_result_to_host,
                 )
             })
+            .and_then(|l| l.func_wrap("maquette_probe", "span", probe_span))
             .map_err(|err| Error::new(format!("cannot define the typst_env imports: {err}")))?;
 
         let mut store = Store::new(&engine, HostState::default());
@@ -176,6 +184,8 @@ impl WasmPlugin {
         state.args = args.concat();
         state.output.clear();
         state.fault = None;
+        state.spans.clear();
+        state.open.clear();
         self.store
             .set_fuel(FUEL_BUDGET)
             .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
@@ -189,6 +199,7 @@ impl WasmPlugin {
 
         let state = self.store.data_mut();
         let output = std::mem::take(&mut state.output);
+        let spans = std::mem::take(&mut state.spans);
         let output = match (outcome, state.fault.take()) {
             (Err(trap), _) => Err(CallError::Trapped(trap.to_string())),
             (Ok(()), Some(fault)) => Err(CallError::Protocol(fault)),
@@ -208,6 +219,7 @@ impl WasmPlugin {
             fuel,
             wall,
             memory_bytes,
+            spans,
         })
     }
 }
@@ -228,6 +240,30 @@ fn write_args_to_buffer(mut caller: Caller<'_, HostState>, ptr: u32) {
 }
 
 /// The plugin hands over its result: copy `len` bytes from `ptr`.
+/// A `fuel-probe` plugin enters or leaves a span: book the fuel used since
+/// its entry. Spans of one name nest at most once (a pass runs tile by tile).
+fn probe_span(mut caller: Caller<'_, HostState>, ptr: u32, len: u32, enter: u32) {
+    let fuel = caller.get_fuel().unwrap_or(0);
+    let Some(Extern::Memory(memory)) = caller.get_export("memory") else { return };
+    let mut name = vec![0; len as usize];
+    if memory.read(&caller, ptr as usize, &mut name).is_err() {
+        return;
+    }
+    let name = String::from_utf8_lossy(&name).into_owned();
+    let state = caller.data_mut();
+    if enter == 1 {
+        state.open.push((name, fuel));
+    } else if let Some(k) = state.open.iter().rposition(|(n, _)| *n == name) {
+        let (_, start) = state.open.remove(k);
+        // Fuel counts down.
+        let used = start.saturating_sub(fuel);
+        match state.spans.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, total)) => *total += used,
+            None => state.spans.push((name, used)),
+        }
+    }
+}
+
 fn send_result_to_host(mut caller: Caller<'_, HostState>, ptr: u32, len: u32) {
     let Some(Extern::Memory(memory)) = caller.get_export("memory") else {
         caller.data_mut().fault = Some("no exported memory".into());

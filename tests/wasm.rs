@@ -428,3 +428,33 @@ fn the_corpus_never_traps() {
     }
     assert!(files >= 100, "only {files} corpus files found");
 }
+
+/// A module that brackets a loop with probe spans, as a `fuel-probe` build of
+/// the plugin brackets its passes: the host books the loop's fuel to the span.
+#[test]
+fn probe_spans_book_the_fuel_spent_inside_them() {
+    let wat = r#"
+        (module
+          (import "typst_env" "wasm_minimal_protocol_write_args_to_buffer" (func $args (param i32)))
+          (import "typst_env" "wasm_minimal_protocol_send_result_to_host" (func $send (param i32 i32)))
+          (import "maquette_probe" "span" (func $span (param i32 i32 i32)))
+          (memory (export "memory") 1)
+          (data (i32.const 0) "shade")
+          (func (export "render") (result i32) (local $i i32)
+            (call $span (i32.const 0) (i32.const 5) (i32.const 1))
+            (loop $l
+              (local.set $i (i32.add (local.get $i) (i32.const 1)))
+              (br_if $l (i32.lt_u (local.get $i) (i32.const 1000))))
+            (call $span (i32.const 0) (i32.const 5) (i32.const 0))
+            (call $send (i32.const 0) (i32.const 0))
+            (i32.const 0)))
+    "#;
+    let wasm = wat::parse_str(wat).expect("valid wat");
+    let mut plugin = WasmPlugin::load(&wasm).expect("loads");
+    let call = plugin.call("render", &[]).expect("calls");
+    assert_eq!(call.spans.len(), 1);
+    let (name, fuel) = &call.spans[0];
+    assert_eq!(name, "shade");
+    // About 4 instructions an iteration; the span holds nearly all of the call.
+    assert!(*fuel >= 1000 && *fuel < call.fuel, "{fuel} of {}", call.fuel);
+}

@@ -35,7 +35,7 @@ usage:
   maquette info   MODEL [-c CONFIG.json] [--set KEY=VALUE ...]
   maquette plan   [MODEL] [-c CONFIG.json] [--set KEY=VALUE ...]
   maquette dump   MODEL --pass GLOB -o DIR [-c CONFIG.json] [--set KEY=VALUE ...]
-  maquette bench  [--quick] [--wasm PLUGIN.wasm] [--out RESULTS.md] [--runs N] [--only TEXT] [--set KEY=VALUE ...]
+  maquette bench  [--quick] [--wasm PLUGIN.wasm] [--passes PROBE.wasm] [--out RESULTS.md] [--runs N] [--only TEXT] [--set KEY=VALUE ...]
 
 MODEL is an .stl, .obj or .ply file. CONFIG.json is an object of options, as
 the named arguments of the Typst functions. --set KEY=VALUE sets one option:
@@ -59,6 +59,8 @@ pub struct BenchArgs {
     pub only: Option<String>,
     /// `--set KEY=VALUE` applied over every case's options (to measure what an option costs).
     pub sets: Vec<String>,
+    /// `--passes PROBE.wasm`: a `fuel-probe` build of the plugin, for fuel per pass.
+    pub passes: Option<String>,
 }
 
 #[derive(Debug)]
@@ -92,6 +94,7 @@ const VALUED: &[(&str, &str)] = &[
     ("--out", "--out"),
     ("--runs", "--runs"),
     ("--only", "--only"),
+    ("--passes", "--passes"),
 ];
 const SWITCHES: &[&str] = &["--quick", "--help", "-h"];
 
@@ -242,7 +245,7 @@ pub fn parse(args: &[String]) -> Result<Command, Failure> {
         "bench" => {
             raw.allow(
                 "bench",
-                &["--wasm", "--out", "--runs", "--only", "--set"],
+                &["--wasm", "--out", "--runs", "--only", "--set", "--passes"],
                 &["--quick"],
             )?;
             if let Some(extra) = raw.positional.first() {
@@ -258,6 +261,7 @@ pub fn parse(args: &[String]) -> Result<Command, Failure> {
             Ok(Command::Bench(BenchArgs {
                 quick: raw.switches.contains(&"--quick"),
                 wasm: raw.single("--wasm")?,
+                passes: raw.single("--passes")?,
                 out: raw.single("--out")?,
                 runs,
                 only: raw.single("--only")?,

@@ -347,6 +347,13 @@ pub fn run(args: &BenchArgs) -> Result<String> {
     })
     .map_err(|failure| Error::new(failure.to_string()))?;
 
+    let probe = match &args.passes {
+        Some(path) => Some(
+            std::fs::read(path).map_err(|err| Error::new(format!("cannot read the probe plugin {path}: {err}")))?,
+        ),
+        None => None,
+    };
+    let mut per_pass = Vec::new();
     let mut torus = None;
     let mut rows = Vec::new();
     for mut case in suite() {
@@ -381,6 +388,9 @@ pub fn run(args: &BenchArgs) -> Result<String> {
             ),
             None => None,
         };
+        if let Some(probe) = &probe {
+            per_pass.push((case.name.clone(), pass_fuel(probe, format, &bytes, &options.to_string()).map_err(label)?));
+        }
         rows.push(Row {
             name: case.name.clone(),
             triangles: mesh.triangle_count(),
@@ -399,6 +409,9 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         threads,
         wasm.as_ref().map(|_| wasm_path.as_path()),
     );
+    if probe.is_some() {
+        report.push_str(&pass_table(&per_pass));
+    }
     if !extra.is_empty() {
         let note = format!(
             "Every case with the extra options {}.\n\n",
@@ -419,6 +432,63 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         .map_err(|err| Error::new(format!("cannot write {}: {err}", out.display())))?;
     eprintln!("wrote {}", out.display());
     Ok(report)
+}
+
+/// Fuel per probe span of a `fuel-probe` plugin: `parse` from a first
+/// render, everything else from a second one (the parsed model cached).
+fn pass_fuel(probe: &[u8], format: ModelFormat, bytes: &[u8], options: &str) -> Result<Vec<(String, u64)>> {
+    let format_name = format.name().to_ascii_lowercase();
+    let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
+    let mut plugin = WasmPlugin::load(probe)?;
+    let first = plugin.call("render", &args)?;
+    let parse = first.spans.iter().find(|(n, _)| n == "parse").map(|(_, f)| *f).unwrap_or(0);
+    first.into_result()?;
+    let second = plugin.call("render", &args)?;
+    let mut spans = vec![("parse".to_string(), parse)];
+    spans.extend(second.spans.iter().filter(|(n, _)| n != "parse").cloned());
+    if let Some((_, again)) = second.spans.iter().find(|(n, _)| n == "parse") {
+        spans.push(("parse again".to_string(), *again));
+    }
+    // A model too large for the plugin's cache is parsed again: that too is
+    // a span, so `other` stays the rest.
+    let inside: u64 = second.spans.iter().map(|(_, f)| *f).sum();
+    spans.push(("other".to_string(), second.fuel.saturating_sub(inside)));
+    second.into_result()?;
+    Ok(spans)
+}
+
+/// The per-pass table: one row per case, one column per span, in Mfuel.
+fn pass_table(rows: &[(String, Vec<(String, u64)>)]) -> String {
+    let mut names: Vec<&str> = Vec::new();
+    for (_, spans) in rows {
+        for (n, _) in spans {
+            if !names.contains(&n.as_str()) {
+                names.push(n);
+            }
+        }
+    }
+    let mut s = String::from(
+        "\n## Fuel per pass\n\nFrom `--passes`, a `fuel-probe` build of the plugin, in Mfuel. *parse*: the \
+         first render's parse; the other columns: a second render of the cached model, each pass \
+         summed over its tiles; *other*: the rest of that call (the protocol, the config, stage setup).\n\n| case |",
+    );
+    for n in &names {
+        s.push_str(&format!(" {n} |"));
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---:|".repeat(names.len()));
+    s.push('\n');
+    for (case, spans) in rows {
+        s.push_str(&format!("| {case} |"));
+        for n in &names {
+            match spans.iter().find(|(m, _)| m == n) {
+                Some((_, f)) => s.push_str(&format!(" {} |", mfuel(*f))),
+                None => s.push_str(" |"),
+            }
+        }
+        s.push('\n');
+    }
+    s
 }
 
 fn mfuel(fuel: u64) -> String {

@@ -239,7 +239,7 @@ impl Plan {
                 outputs.push(PlaneMut { stride, y0, chans });
             }
             let mut ctx = PassCtx { tile, frame: self.frame, band_y0: band * TILE, inputs, outputs };
-            (pass.run)(&mut ctx).map_err(|e| e.context(&pass.name))?;
+            crate::probe::within(&pass.name, || (pass.run)(&mut ctx)).map_err(|e| e.context(&pass.name))?;
         }
         if let Some(caps) = captures {
             let mut it = tile_out.iter();

@@ -53,11 +53,11 @@ impl ModelFormat {
 
 /// Parse a model file. Errors name the format and the line or byte offset.
 pub fn load(format: ModelFormat, bytes: &[u8]) -> Result<Mesh> {
-    match format {
+    crate::probe::within("parse", || match format {
         ModelFormat::Stl => stl::parse(bytes),
         ModelFormat::Obj => obj::parse(bytes),
         ModelFormat::Ply => ply::parse(bytes),
-    }
+    })
 }
 
 /// Merges vertices whose coordinates are bitwise equal (after turning -0.0
