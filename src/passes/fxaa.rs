@@ -20,7 +20,10 @@ use crate::graph::{Format, Graph, PlaneId, Scope};
 const EDGE_MIN: f32 = 0.0312;
 const EDGE_REL: f32 = 0.125;
 /// Steps walked along an edge in each direction, and their lengths in pixels.
-const STEPS: [f32; 10] = [1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0];
+/// Whole pixels, so each probe is two lumas rather than four interpolated
+/// ones (FXAA's 1.5 step put later probes between pixels): a third of the
+/// pass on the Rubik's cube, whose stickers are all edges.
+const STEPS: [i32; 10] = [1, 1, 1, 2, 2, 2, 2, 2, 4, 8];
 const SUBPIXEL: f32 = 0.75;
 
 pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) -> PlaneId {
@@ -166,19 +169,12 @@ impl Image<'_> {
         // neighbouring one (the average of the two pixels).
         let (dx, dy) = if horizontal { (1, 0) } else { (0, 1) };
         let (ox, oy) = if horizontal { (0, step) } else { (step, 0) };
-        let sample = |t: f32| -> f32 {
-            // Linear interpolation along the edge between whole pixels.
-            let f = t.floor();
-            let fr = t - f;
-            let at = |k: i32| {
-                let (px, py) = (x + dx * k, y + dy * k);
-                0.5 * (self.luma(px, py) + self.luma(px + ox, py + oy))
-            };
-            let k = f as i32;
-            at(k) * (1.0 - fr) + at(k + 1) * fr
+        let sample = |k: i32| -> f32 {
+            let (px, py) = (x + dx * k, y + dy * k);
+            0.5 * (self.luma(px, py) + self.luma(px + ox, py + oy))
         };
-        let mut dist_neg = 0.0;
-        let mut dist_pos = 0.0;
+        let mut dist_neg = 0;
+        let mut dist_pos = 0;
         let (mut end_neg, mut end_pos) = (false, false);
         let (mut d_neg, mut d_pos) = (0.0, 0.0);
         for &st in &STEPS {
@@ -198,9 +194,10 @@ impl Image<'_> {
         }
         let below = m < edge_luma;
         let (dist, d_end) = if dist_neg < dist_pos { (dist_neg, d_neg) } else { (dist_pos, d_pos) };
+        let (dist, span) = (dist as f32, (dist_neg + dist_pos) as f32);
         // Blend only when the end we stop at is the one where the edge turns
         // towards this pixel's side.
-        let edge_offset = if (d_end < 0.0) != below { 0.5 - dist / (dist_neg + dist_pos) } else { 0.0 };
+        let edge_offset = if (d_end < 0.0) != below { 0.5 - dist / span } else { 0.0 };
         let offset = edge_offset.max(sub).clamp(0.0, 1.0);
         if offset <= 0.0 {
             return self.get(x, y);
