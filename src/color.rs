@@ -46,7 +46,9 @@ impl Default for SrgbEncoder {
 
 impl SrgbEncoder {
     pub fn new() -> Self {
-        let mut thresholds = [f32::INFINITY; 256];
+        // The sentinel after the 255 thresholds is NaN: no value (not even +∞)
+        // compares ≥ to it, so the search stops at 255.
+        let mut thresholds = [f32::NAN; 256];
         for (k, t) in thresholds.iter_mut().take(255).enumerate() {
             // The code is k+1 from encoded value (k + 0.5)/255 on; find the
             // linear value of that boundary and nudge it onto the f32 grid so
@@ -72,16 +74,13 @@ impl SrgbEncoder {
         SrgbEncoder { thresholds, first }
     }
 
-    /// The number of thresholds ≤ `x`: its 8-bit code.
+    /// The number of thresholds ≤ `x`: its 8-bit code. Negative values and
+    /// NaN land in bucket 0 (the cast saturates) and stay 0; values ≥ 1 land
+    /// in the last bucket and climb to 255, where the NaN sentinel stops them.
     #[inline]
     pub fn encode(&self, x: f32) -> u8 {
-        if !(x > 0.0) {
-            return 0;
-        }
-        if x >= 1.0 {
-            return 255;
-        }
-        let mut code = self.first[(x * BUCKETS as f32) as usize] as usize;
+        let bucket = ((x * BUCKETS as f32) as usize).min(BUCKETS - 1);
+        let mut code = self.first[bucket] as usize;
         while x >= self.thresholds[code] {
             code += 1;
         }
@@ -125,5 +124,8 @@ mod tests {
         assert_eq!(enc.encode(1.0), 255);
         assert_eq!(enc.encode(2.0), 255);
         assert_eq!(enc.encode(-1.0), 0);
+        assert_eq!(enc.encode(f32::INFINITY), 255);
+        assert_eq!(enc.encode(f32::NEG_INFINITY), 0);
+        assert_eq!(enc.encode(f32::NAN), 0);
     }
 }
