@@ -372,6 +372,12 @@ impl BaryRun<'_> {
     }
 }
 
+/// ⌈n / d⌉ for d > 0 (integers of either sign).
+#[inline]
+fn div_ceil(n: i64, d: i64) -> i64 {
+    -((-n).div_euclid(d))
+}
+
 /// Round half away from zero, as `f32::round`, without its libm call
 /// (3% of a 1M-triangle render natively).
 #[inline]
@@ -494,19 +500,33 @@ pub fn rasterize_tile(setup: &Setup, tile: usize, rect: (u32, u32, u32, u32), id
                     }
                 }
             } else {
+                // The covered span of the row, solved from the three edge
+                // functions (E + a·c ≥ 0 for integer c) instead of testing
+                // every sample of the bounding box: exactly the samples the
+                // per-sample test would take, at a cost that follows the
+                // area, not the box. Thin slanted triangles (the Rubik's
+                // cube's bevels) had boxes many times their area.
                 let r = row as i64;
-                let (mut e0, mut e1, mut e2) = (e_row[0] + b[0] * r, e_row[1] + b[1] * r, e_row[2] + b[2] * r);
-                for c in 0..w {
-                    if (e0 | e1 | e2) >= 0 {
-                        let z = z0 + dzdx * c as f32;
-                        if z < dep_row[c] {
-                            dep_row[c] = z;
-                            ids_row[c] = id;
-                        }
+                let (mut lo, mut hi) = (0i64, w as i64 - 1);
+                for k in 0..3 {
+                    let e = e_row[k] + b[k] * r;
+                    match a[k].signum() {
+                        1 => lo = lo.max(div_ceil(-e, a[k])),
+                        -1 => hi = hi.min(e.div_euclid(-a[k])),
+                        _ if e < 0 => hi = -1,
+                        _ => {}
                     }
-                    e0 += a[0];
-                    e1 += a[1];
-                    e2 += a[2];
+                }
+                if lo > hi {
+                    continue;
+                }
+                // 0 ≤ lo ≤ hi ≤ w − 1: both bounds only ever tighten.
+                for c in lo as usize..=hi as usize {
+                    let z = z0 + dzdx * c as f32;
+                    if z < dep_row[c] {
+                        dep_row[c] = z;
+                        ids_row[c] = id;
+                    }
                 }
             }
         }

@@ -199,11 +199,10 @@ pub fn shade_tile(
                     b[row + x..row + end].fill(c[2]);
                 } else {
                     let mut bary = setup.barycentric_run(id as usize, (ox as i64 + x as i64) * one + one / 2, sy);
-                    for sx in x..end {
+                    let (span_r, span_g, span_b) = (&mut r[row + x..row + end], &mut g[row + x..row + end], &mut b[row + x..row + end]);
+                    for ((pr, pg), pb) in span_r.iter_mut().zip(span_g.iter_mut()).zip(span_b.iter_mut()) {
                         let c = tri.shade(params, bary.get());
-                        r[row + sx] = c[0];
-                        g[row + sx] = c[1];
-                        b[row + sx] = c[2];
+                        (*pr, *pg, *pb) = (c[0], c[1], c[2]);
                         bary.step();
                     }
                 }
