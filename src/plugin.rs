@@ -88,7 +88,10 @@ thread_local! {
 const CACHE_ENTRIES: usize = 8;
 /// ...taking at most this much memory (file bytes plus mesh arrays), so a
 /// document with many large models does not grow the wasm heap without end.
-const CACHE_BYTES: usize = 32 << 20;
+/// 192 MiB keeps a 1M-triangle STL (50 MB file, ~70 MB with its mesh):
+/// each further render of it then costs ~0.2 G fuel instead of ~3.8 G
+/// (parse and normals again), from `maquette bench`'s torus case.
+const CACHE_BYTES: usize = 192 << 20;
 
 /// Parsed models keyed by their format and their bytes (compared in full,
 /// so a hit is never a collision), most recently used last.
@@ -117,7 +120,7 @@ impl MeshCache {
         let hit = self
             .entries
             .iter()
-            .position(|e| e.format == format && e.model == model);
+            .position(|e| e.format == format && same_bytes(&e.model, model));
         if let Some(i) = hit {
             let entry = self.entries.remove(i);
             self.entries.push(entry);
@@ -146,6 +149,19 @@ impl MeshCache {
             None => Err("maquette: the model cache lost its entry".into()),
         }
     }
+}
+
+/// `a == b`, eight bytes at a time: the slice comparison compiles to a
+/// byte-wise `memcmp` in wasm, 450 M fuel to recognise a cached 50 MB STL.
+fn same_bytes(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    // `chunks_exact(8)` yields 8-byte chunks only, so the conversion holds.
+    let word = |c: &[u8]| <[u8; 8]>::try_from(c).map(u64::from_ne_bytes).unwrap_or(0);
+    let (a8, b8) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tails_equal = a8.remainder() == b8.remainder();
+    tails_equal && a8.zip(b8).all(|(x, y)| word(x) == word(y))
 }
 
 /// The memory of a mesh's arrays.
