@@ -190,12 +190,11 @@ pub fn resolve(config: &Config, mesh: &Mesh, aspect: f64) -> Result<Camera> {
     // View basis: right-handed, looking down -Z.
     let view = look_at(eye, target, up);
     let zoom = config.zoom;
-    let near_far = |depth_lo: f64, depth_hi: f64| {
-        let far = depth_hi.max(1e-9);
-        let near = depth_lo.max(far * 1e-5);
-        (near, far * 1.0001 + 1e-12)
-    };
-    let (near, far) = near_far(distance - radius * 1.01, distance + radius * 1.01);
+    // The depth range around the bounding sphere; a camera inside it keeps
+    // a near plane at 1e-5 of the far one.
+    let far = (distance + radius * 1.01).max(1e-9);
+    let near = (distance - radius * 1.01).max(far * 1e-5);
+    let far = far * 1.0001 + 1e-12;
 
     let proj = if perspective {
         // Focal length f = cot(half fov); with auto_fit the sphere seen from
@@ -304,7 +303,6 @@ mod tests {
         // perpendicular to the view direction maps near |y| = 1.
         let right = (cam.eye - cam.target).normalize().cross(cam.up).normalize();
         let up = right.cross((cam.eye - cam.target).normalize());
-        let _ = r;
         let s = project(&cam, up * r);
         assert!(s.y.abs() < 1.0 && s.y.abs() > 0.85, "{s}");
     }

@@ -44,6 +44,13 @@ impl Default for SrgbEncoder {
     }
 }
 
+/// The encoder's tables, built once per process (255 `pow`s and a
+/// 4096-bucket walk were redone for every render).
+pub fn srgb_encoder() -> &'static SrgbEncoder {
+    static ENCODER: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
+    ENCODER.get_or_init(SrgbEncoder::new)
+}
+
 impl SrgbEncoder {
     pub fn new() -> Self {
         // The sentinel after the 255 thresholds is NaN: no value (not even +∞)

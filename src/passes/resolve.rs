@@ -9,7 +9,7 @@
 use std::sync::Arc;
 
 use super::raster::{Setup, NONE};
-use crate::color::{quantize, SrgbEncoder};
+use crate::color::{quantize, srgb_encoder};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 
 #[derive(Clone, Debug, PartialEq)]
@@ -26,7 +26,7 @@ pub fn add(graph: &mut Graph, tri: PlaneId, color: PlaneId, setup: Arc<Setup>, p
     let mut pass = graph.pass("resolve");
     pass.read(tri).read(color);
     let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
-    let encoder = SrgbEncoder::new();
+    let encoder = srgb_encoder();
     pass.run(move |ctx| {
         let t = ctx.tile;
         let f = t.factor as usize;
