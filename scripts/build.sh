@@ -5,8 +5,12 @@
 #   bash scripts/build.sh wasm    only the plugin, copied to typst/maquette.wasm
 #
 # Installs what is missing: the wasm32-unknown-unknown target (rustup) and the
-# PyPI `typst` package (pip) that renders the example. wasm-opt shrinks the
-# plugin when it is on PATH; it is not required.
+# PyPI `typst` package (pip) that renders the example, and Binaryen's wasm-opt
+# (Debian package `binaryen`, apt-get) that optimises the plugin: wasm-opt -O4
+# cuts the bunny's render of a cached model from 50.3 to 40.8 M wasmi fuel
+# (parse+render 160.5 → 133.5 M) and the module from 973 to 838 KB (Binaryen
+# 108). Without it the plugin still works, only slower: the script says so.
+# WASM_OPT=path picks another wasm-opt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,12 +28,22 @@ fi
 echo "== building the Typst plugin"
 cargo build --profile wasm --target wasm32-unknown-unknown --no-default-features --features typst-plugin
 wasm="$target_dir/wasm32-unknown-unknown/wasm/maquette.wasm"
-if command -v wasm-opt >/dev/null 2>&1; then
-  # The features Rust enables by default for wasm32, all supported by wasmi.
-  wasm-opt -O3 --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
+wasm_opt=${WASM_OPT:-wasm-opt}
+if ! command -v "$wasm_opt" >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then
+  echo "== installing wasm-opt (Debian package binaryen)"
+  sudo=""; [ "$(id -u)" = 0 ] || sudo="sudo -n"
+  $sudo apt-get install -y -qq binaryen >/dev/null 2>&1 ||
+    { $sudo apt-get update -qq >/dev/null 2>&1 && $sudo apt-get install -y -qq binaryen >/dev/null 2>&1; } || true
+fi
+if command -v "$wasm_opt" >/dev/null 2>&1; then
+  # The features the plugin is built with (Rust's wasm32 defaults and +simd128,
+  # see .cargo/config.toml), all supported by wasmi. No fast-math: output stays
+  # byte-identical to the native renderer (tests/wasm.rs).
+  "$wasm_opt" -O4 --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
     --enable-nontrapping-float-to-int --enable-multivalue --enable-reference-types \
-    "$wasm" -o typst/maquette.wasm
+    --enable-simd "$wasm" -o typst/maquette.wasm
 else
+  echo "warning: wasm-opt not found and could not be installed: typst/maquette.wasm is unoptimised (about 20% slower in Typst)" >&2
   cp "$wasm" typst/maquette.wasm
 fi
 echo "typst/maquette.wasm: $(wc -c < typst/maquette.wasm) bytes"
