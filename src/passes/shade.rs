@@ -16,9 +16,12 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use super::raster::{Setup, BACK_FACING, NONE};
+use super::raster::{Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
-use crate::shading::lighting::{unit, KeyLight, LightPack, Model, BLINN_PHONG, CEL, GOOCH};
+use crate::shading::lanes::{self, F4, M4};
+use crate::shading::lighting::{
+    unit, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
+};
 use crate::shading::{Lighting, Material, Surface};
 
 /// Declare the shade pass: lights the samples of `tri`.
@@ -64,6 +67,12 @@ pub fn shade_tile(
         ($shader:expr) => {
             shade_run(setup, surface, params, rect, ids, out, &$shader)
         };
+    }
+    if surface.face_material.is_none() {
+        if let Some(lights) = LaneLights::of(params) {
+            shade_lanes(setup, surface, params, &lights, rect, ids, out);
+            return;
+        }
     }
     match (params.key_light(), params.model, params.sss.is_some()) {
         (Some(key), _, _) => run!(Key(params, key)),
@@ -362,5 +371,289 @@ impl TriangleData {
             None => unit(Vec3::from_array(params.eye) - p),
         };
         light.light(base, p, n, v, &self.material)
+    }
+}
+
+/// Slots of the lanes path's per-tile cache of [`LaneTri`] (direct-mapped
+/// by id). 512: a 64 × 64 tile of the bunny at 500² meets about 150
+/// sub-triangles, and with 64 slots their collisions refetched about 6,600
+/// times in the render against 3,700 (`shade` 20.2 → 18.3 M fuel then).
+const LANE_CACHE: usize = 512;
+
+/// The lanes path's quantities, each Σ_k e_k·W_k over a sub-triangle's
+/// edge functions e_k (see [`LaneTri`]): the normal, the view vector
+/// (perspective) or the point (parallel view), the perspective weight, the
+/// colour.
+const QN: usize = 0;
+const QV: usize = 3;
+const QS: usize = 6;
+const QC: usize = 7;
+const QUANTITIES: usize = 10;
+
+/// One sub-triangle's shading inputs as functions of the sample position.
+/// With λ_k ∝ e_k / w_k the perspective-correct barycentrics, every
+/// attribute a sample needs is a ratio of two such sums, and the lighting
+/// needs only the numerators' directions: the normal Σ λ_k n_k is
+/// normalised anyway, so its numerator Σ e_k (n_k / w_k) serves; the view
+/// vector eye − p likewise; only points (for point lights) and colours are
+/// divided by Σ e_k / w_k. Along a row each is one add per sample.
+#[derive(Clone, Copy, Default)]
+struct LaneTri {
+    /// Per edge function k: its edge's start (x, y) and direction (dx, dy),
+    /// fixed point: e_k = dx·(sy − y) − dy·(sx − x).
+    start: [[i64; 2]; 3],
+    dir: [[i64; 2]; 3],
+    /// `weight[q][k]`: W_k of quantity q.
+    weight: [[f32; 3]; QUANTITIES],
+    /// Each quantity's change one sample right.
+    step: [f32; QUANTITIES],
+}
+
+impl LaneTri {
+    /// Not inlined into the tile loop: in the plugin that one big function
+    /// cost far more than the two apart (wasmi copies between its many live
+    /// values): bunny 500² `shade` 20.1 → 14.4 M fuel.
+    #[inline(never)]
+    fn new(
+        setup: &Setup,
+        surface: &Surface,
+        params: &Lighting,
+        sub: usize,
+        perspective: bool,
+    ) -> LaneTri {
+        let src = setup.source[sub];
+        let t = (src & !BACK_FACING) as usize;
+        let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
+        let tri = surface.indices[t];
+        let normal = match &surface.smooth {
+            Some(cn) => cn.corners[t].map(|c| Vec3::from_array(cn.normals[c as usize]) * sign),
+            None => [surface.face_normals[t] * sign; 3],
+        };
+        let position =
+            tri.map(|v| Vec3::from_array(surface.positions[v as usize]) * params.view_scale);
+        let base = surface
+            .corner_colors(t)
+            .map_or([Vec3::from_array(params.base); 3], |(c, _)| {
+                c.map(Vec3::from_array)
+            });
+        let (x, y) = (setup.xs[sub], setup.ys[sub]);
+        let mut lt = LaneTri::default();
+        for (k, (i, j)) in [(1usize, 2usize), (2, 0), (0, 1)].into_iter().enumerate() {
+            lt.start[k] = [x[i] as i64, y[i] as i64];
+            lt.dir[k] = [x[j] as i64 - x[i] as i64, y[j] as i64 - y[i] as i64];
+        }
+        // Twice the signed area: e_0 at vertex 0 (where e_1 = e_2 = 0), the
+        // sum of the three anywhere. Dividing by it and by the largest 1/w
+        // keeps every sum near 1 at any scale of model and frame.
+        let [ax, ay] = lt.start[0];
+        let [dx, dy] = lt.dir[0];
+        let area2 = dx * (y[0] as i64 - ay) - dy * (x[0] as i64 - ax);
+        let iw = setup.inv_w[sub];
+        let iw_max = if iw[0] > iw[1] { iw[0] } else { iw[1] };
+        let iw_max = if iw_max > iw[2] { iw_max } else { iw[2] };
+        let scale = if area2 != 0 && iw_max > 0.0 {
+            1.0 / (area2 as f32 * iw_max)
+        } else {
+            0.0
+        };
+        // Sub-corner k's attributes: an original corner's, or a mix of
+        // them where the near plane clipped the triangle.
+        let (normal, position, base) = match setup.clip_ref[sub] {
+            IDENTITY => (normal, position, base),
+            SWAPPED => (
+                [normal[0], normal[2], normal[1]],
+                [position[0], position[2], position[1]],
+                [base[0], base[2], base[1]],
+            ),
+            r => {
+                let b = setup.clip_bary[r as usize];
+                let mix = |a: [Vec3; 3]| {
+                    [0, 1, 2].map(|k| a[0] * b[k][0] + a[1] * b[k][1] + a[2] * b[k][2])
+                };
+                (mix(normal), mix(position), mix(base))
+            }
+        };
+        let eye = Vec3::from_array(params.eye);
+        for k in 0..3 {
+            let f = iw[k] * scale;
+            let n = normal[k] * f;
+            let p = position[k];
+            let q = if perspective { (eye - p) * f } else { p * f };
+            let c = base[k] * f;
+            lt.weight[QN][k] = n.x;
+            lt.weight[QN + 1][k] = n.y;
+            lt.weight[QN + 2][k] = n.z;
+            lt.weight[QV][k] = q.x;
+            lt.weight[QV + 1][k] = q.y;
+            lt.weight[QV + 2][k] = q.z;
+            lt.weight[QS][k] = f;
+            lt.weight[QC][k] = c.x;
+            lt.weight[QC + 1][k] = c.y;
+            lt.weight[QC + 2][k] = c.z;
+        }
+        let one = 256i64;
+        let de = [0, 1, 2].map(|k| (-lt.dir[k][1] * one) as f32);
+        for q in 0..QUANTITIES {
+            let w = lt.weight[q];
+            lt.step[q] = de[0] * w[0] + de[1] * w[1] + de[2] * w[2];
+        }
+        lt
+    }
+
+    /// Every quantity at the sample centre (`sx`, `sy`) (fixed point).
+    #[inline(always)]
+    fn at(&self, sx: i64, sy: i64) -> [f32; QUANTITIES] {
+        let e = [0, 1, 2].map(|k| {
+            let ([x, y], [dx, dy]) = (self.start[k], self.dir[k]);
+            (dx * (sy - y) - dy * (sx - x)) as f32
+        });
+        let mut out = [0.0; QUANTITIES];
+        for (o, w) in out.iter_mut().zip(&self.weight) {
+            *o = e[0] * w[0] + e[1] * w[1] + e[2] * w[2];
+        }
+        out
+    }
+}
+
+/// What every run of a tile's lanes path shares.
+struct LaneRun<'a> {
+    params: &'a Lighting,
+    lights: &'a LaneLights,
+    perspective: bool,
+    colors: bool,
+    weighted: bool,
+    eye: [F4; 3],
+    view: [F4; 3],
+    base: [F4; 3],
+}
+
+/// [`shade_tile`] on the lanes path: Blinn-Phong under 1–4 directional or
+/// point lights, one material. Each run of a sub-triangle along a row is
+/// lit four samples at a time ([`Lighting::light_lanes`]), one sample a
+/// lane, its quantities ([`LaneTri`]) the run's start plus the lane's
+/// offset times their step.
+///
+/// The default bunny, 500²: `shade` 27.6 M wasm fuel on the scalar
+/// per-sample path (about 545 a covered sample), 13.9 M here (about 270);
+/// the reference's 3 lights 45.3 → 20.1 M. (A first version wrote each
+/// run's quantities into per-row scratch columns and lit whole rows four
+/// at a time, no lane idle: the scratch writes and reads cost more than
+/// the idle lanes of short runs do.)
+fn shade_lanes(
+    setup: &Setup,
+    surface: &Surface,
+    params: &Lighting,
+    lights: &LaneLights,
+    rect: (u32, u32, u32, u32),
+    ids: &[u32],
+    out: [&mut &mut [f32]; 3],
+) {
+    let (ox, oy, tw, th) = rect;
+    let [r, g, b] = out;
+    let one = 256i64;
+    let tw = tw as usize;
+    let perspective = params.view_dir.is_none();
+    let colors = surface.vertex_colors.is_some() || surface.face_colors.is_some();
+    let ctx = LaneRun {
+        params,
+        lights,
+        perspective,
+        colors,
+        weighted: colors || lights.points,
+        eye: lanes::splat3(params.eye),
+        view: lanes::splat3(params.view_dir.unwrap_or([0.0; 3])),
+        base: lanes::splat3(params.base),
+    };
+    let mut cache: Vec<(u32, LaneTri)> = vec![(NONE, LaneTri::default()); LANE_CACHE];
+    for y in 0..th as usize {
+        let row = y * tw;
+        let sy = (oy as i64 + y as i64) * one + one / 2;
+        let mut x = 0;
+        while x < tw {
+            let id = ids[row + x];
+            let mut end = x + 1;
+            while end < tw && ids[row + end] == id {
+                end += 1;
+            }
+            if id == NONE {
+                x = end;
+                continue;
+            }
+            let slot = &mut cache[id as usize % LANE_CACHE];
+            if slot.0 != id {
+                *slot = (
+                    id,
+                    LaneTri::new(setup, surface, params, id as usize, perspective),
+                );
+            }
+            let tri = &slot.1;
+            let start = tri.at((ox as i64 + x as i64) * one + one / 2, sy);
+            // The run's samples, and the chunk reach of the row.
+            let (lo, hi) = (row + x, row + end);
+            let room = (row + tw - lo).min(4 * (end - x).div_ceil(4));
+            shade_lanes_run(&ctx, &start, &tri.step, [r, g, b], lo, hi, lo + room);
+            x = end;
+        }
+    }
+}
+
+/// Lights samples `lo..hi` of the output planes, one run of one
+/// sub-triangle whose quantities at `lo` are `start`, four at a time;
+/// chunks may load and store as far as `reach` (the lanes past `hi` keep
+/// their values). Inlined: apart, 14.7 M fuel against 14.4.
+#[inline(always)]
+fn shade_lanes_run(
+    ctx: &LaneRun,
+    start: &[f32; QUANTITIES],
+    step: &[f32; QUANTITIES],
+    out: [&mut [f32]; 3],
+    lo: usize,
+    hi: usize,
+    reach: usize,
+) {
+    let [r, g, b] = out;
+    let lights = ctx.lights;
+    let material = ctx.params.material;
+    let line = |q: usize, i: F4| F4::splat(start[q]).add(F4::splat(step[q]).mul(i));
+    let offsets = F4::new([0.0, 1.0, 2.0, 3.0]);
+    let mut at = lo;
+    while at < hi {
+        let k = F4::splat((at - lo) as f32).add(offsets);
+        let n = lanes::unit([line(QN, k), line(QN + 1, k), line(QN + 2, k)]);
+        let q = [line(QV, k), line(QV + 1, k), line(QV + 2, k)];
+        let v = if ctx.perspective {
+            lanes::unit(q)
+        } else {
+            ctx.view
+        };
+        let inv_w = if ctx.weighted {
+            F4::splat(1.0).div(line(QS, k))
+        } else {
+            F4::splat(1.0)
+        };
+        let p = match (lights.points, ctx.perspective) {
+            (false, _) => q,
+            (true, true) => [0, 1, 2].map(|a| ctx.eye[a].sub(q[a].mul(inv_w))),
+            (true, false) => [0, 1, 2].map(|a| q[a].mul(inv_w)),
+        };
+        let base = if ctx.colors {
+            [0, 1, 2].map(|a| line(QC + a, k).mul(inv_w))
+        } else {
+            ctx.base
+        };
+        let c = ctx.params.light_lanes(lights, base, p, n, v, &material);
+        let left = hi - at;
+        if at + 4 <= reach {
+            let mask = M4::first(left);
+            c[0].store_where(mask, r, at);
+            c[1].store_where(mask, g, at);
+            c[2].store_where(mask, b, at);
+        } else {
+            let c = c.map(F4::to_array);
+            for j in 0..left.min(4) {
+                (r[at + j], g[at + j], b[at + j]) = (c[0][j], c[1][j], c[2][j]);
+            }
+        }
+        at += 4;
     }
 }

@@ -3,6 +3,8 @@
 
 use glam::{DVec3, Vec3};
 
+use super::lanes::{self, F4};
+
 use crate::camera::{local_bounds, Camera};
 use crate::color::decode_rgb;
 use crate::config::{Config, LightKind, Rgb, Shading};
@@ -82,6 +84,33 @@ impl Exponent {
                 acc
             }
             Exponent::Real(n) => libm::powf(x, n),
+        }
+    }
+
+    /// [`Exponent::pow`] of four lanes in v128 lanes (the shade pass's
+    /// lanes path): the same multiplies in the same order, lane by lane.
+    #[inline(always)]
+    pub fn pow_lanes(self, x: F4) -> F4 {
+        match self {
+            Exponent::Squarings(k) => {
+                let mut y = x;
+                for _ in 0..k {
+                    y = y.mul(y);
+                }
+                y
+            }
+            Exponent::Int(mut e) => {
+                let (mut base, mut acc) = (x, F4::splat(1.0));
+                while e > 0 {
+                    if e & 1 == 1 {
+                        acc = acc.mul(base);
+                    }
+                    base = base.mul(base);
+                    e >>= 1;
+                }
+                acc
+            }
+            Exponent::Real(n) => F4::new(x.to_array().map(|v| libm::powf(v, n))),
         }
     }
 
@@ -306,6 +335,66 @@ impl LightPack {
             }
         }
         Some(pack)
+    }
+}
+
+/// One light of [`LaneLights`]: a direction (`point` false: `v` is the unit
+/// vector towards it) or a point (`v` its position, `reach2` as in
+/// [`Emitter::Point`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LaneLight {
+    pub point: bool,
+    pub v: [f32; 3],
+    pub reach2: f32,
+    pub radiance: [f32; 3],
+}
+
+/// One to four directional or point Blinn-Phong lights, for
+/// [`Lighting::light_lanes`]: four samples at once, one per lane. (Kept
+/// scalar and splatted per chunk: splatted once per tile into v128 values,
+/// bunny 500² `shade` went from 14.7 to 16.5 M wasm fuel.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneLights {
+    pub lights: [LaneLight; 4],
+    pub count: usize,
+    /// Some light has a position: the shaded point matters.
+    pub points: bool,
+}
+
+impl LaneLights {
+    /// The lanes' lights of `lighting`, when it is Blinn-Phong without
+    /// translucency under 1–4 directional or point lights.
+    pub fn of(lighting: &Lighting) -> Option<LaneLights> {
+        if lighting.model != Model::BlinnPhong
+            || lighting.sss.is_some()
+            || !(1..=4).contains(&lighting.lights.len())
+        {
+            return None;
+        }
+        let mut out = LaneLights {
+            lights: [LaneLight::default(); 4],
+            count: lighting.lights.len(),
+            points: false,
+        };
+        for (o, s) in out.lights.iter_mut().zip(&lighting.lights) {
+            *o = match s.emitter {
+                Emitter::Directional { towards } => LaneLight {
+                    point: false,
+                    v: towards,
+                    reach2: 1.0,
+                    radiance: s.radiance,
+                },
+                Emitter::Point { position, reach2 } => LaneLight {
+                    point: true,
+                    v: position,
+                    reach2,
+                    radiance: s.radiance,
+                },
+                Emitter::Disk { .. } => return None,
+            };
+            out.points |= o.point;
+        }
+        Some(out)
     }
 }
 
@@ -650,6 +739,94 @@ impl Lighting {
             out[k] = base[k] * (amb[k] + direct * diffuse[k]) + spec[k] + rim;
         }
         out
+    }
+
+    /// [`Lighting::light_many`] for Blinn-Phong under `lights` (this
+    /// lighting's own) on four samples at once, one per lane: unit normals
+    /// `n`, unit view directions `v`, points `p` (read only by point
+    /// lights), base colours `base`. The same formula as `light_key` and
+    /// `light_many` up to rounding (n·l, the sums, in another order); the
+    /// shade pass's loop for every light list it packs (see `shade.rs`).
+    #[inline(always)]
+    pub fn light_lanes(
+        &self,
+        lights: &LaneLights,
+        base: [F4; 3],
+        p: [F4; 3],
+        n: [F4; 3],
+        v: [F4; 3],
+        m: &Material,
+    ) -> [F4; 3] {
+        let zero = F4::zero();
+        let lit_spec = m.specular > 0.0;
+        let (mut diffuse, mut spec) = ([zero; 3], [zero; 3]);
+        for s in &lights.lights[..lights.count] {
+            let (l, atten) = if s.point {
+                let t = [
+                    F4::splat(s.v[0]).sub(p[0]),
+                    F4::splat(s.v[1]).sub(p[1]),
+                    F4::splat(s.v[2]).sub(p[2]),
+                ];
+                let d2 = lanes::dot(t, t);
+                let inv = d2.rsqrt_or_zero();
+                let l = [t[0].mul(inv), t[1].mul(inv), t[2].mul(inv)];
+                // `falloff`, lane by lane.
+                let atten = F4::splat(2.0 * s.reach2).div(F4::splat(s.reach2).add(d2));
+                (l, Some(atten))
+            } else {
+                (lanes::splat3(s.v), None)
+            };
+            let ndl = lanes::dot(n, l);
+            let lit = ndl.gt(zero);
+            let d = match atten {
+                Some(a) => ndl.mul(a),
+                None => ndl,
+            };
+            let d = F4::select(lit, d, zero);
+            for k in 0..3 {
+                diffuse[k] = diffuse[k].add(F4::splat(s.radiance[k]).mul(d));
+            }
+            if lit_spec {
+                let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
+                let hinv = lanes::dot(h, h).rsqrt_or_zero();
+                let ndh = lanes::dot(n, h).mul(hinv).pos();
+                let x = F4::splat(m.specular).mul(m.shininess.pow_lanes(ndh));
+                let x = match atten {
+                    Some(a) => x.mul(a),
+                    None => x,
+                };
+                let sp = F4::select(lit, x, zero);
+                for k in 0..3 {
+                    spec[k] = spec[k].add(F4::splat(s.radiance[k]).mul(sp));
+                }
+            }
+        }
+        let amb = match self.hemisphere {
+            None => [F4::splat(m.ambient); 3],
+            Some((sky, ground)) => {
+                let half = F4::splat(0.5);
+                let t = half.add(half.mul(lanes::dot(n, lanes::splat3(self.up))));
+                let i = F4::splat(m.ambient);
+                [0, 1, 2]
+                    .map(|k| i.mul(F4::splat(ground[k]).add(F4::splat(sky[k] - ground[k]).mul(t))))
+            }
+        };
+        let rim = if self.fresnel.0 > 0.0 {
+            // 1 − clamp(n·v, 0, 1)
+            let one = F4::splat(1.0);
+            let c = lanes::dot(n, v).pos();
+            let c = F4::select(c.lt(one), c, one);
+            F4::splat(self.fresnel.0).mul(self.fresnel.1.pow_lanes(one.sub(c)))
+        } else {
+            zero
+        };
+        let direct = F4::splat(1.0 - m.ambient);
+        [0, 1, 2].map(|k| {
+            base[k]
+                .mul(amb[k].add(direct.mul(diffuse[k])))
+                .add(spec[k])
+                .add(rim)
+        })
     }
 
     /// The colour of the `normal` model: (n + 1) / 2, in the lighting space.

@@ -4,6 +4,7 @@
 
 pub mod colors;
 pub mod groups;
+pub mod lanes;
 pub mod lighting;
 pub mod surface;
 
