@@ -1102,6 +1102,83 @@ mod tests {
     }
 
     #[test]
+    fn the_lanes_are_the_general_path() {
+        // One directional light, then 2 points and a directional light,
+        // hemisphere and rim on: every lane gives what `light_many` gives
+        // for its own sample, lit, unlit and grazing.
+        let point = |position: [f32; 3], reach2: f32, radiance: [f32; 3]| Source {
+            emitter: Emitter::Point { position, reach2 },
+            radiance,
+        };
+        let mut p = params();
+        p.fresnel = (0.3, Exponent::new(5.0));
+        p.hemisphere = Some(([0.8, 0.8, 1.0], [0.4, 0.3, 0.2]));
+        let sets = [
+            vec![directional([1.0, 2.0, 3.0], [0.9, 0.5, 0.2])],
+            vec![
+                point([3.0, 3.0, 0.0], 18.0, [1.2, 0.3, 0.3]),
+                point([-3.0, 2.0, 2.0], 17.0, [0.3, 1.0, 0.3]),
+                directional([0.0, 1.0, 0.0], [0.1, 0.1, 0.5]),
+            ],
+        ];
+        for (set, lights) in sets.into_iter().enumerate() {
+            p.lights = lights;
+            let lanes_of = LaneLights::of(&p).expect("points and directions go in lanes");
+            assert_eq!(lanes_of.points, set == 1);
+            let m = p.material;
+            for i in 0..50 {
+                let sample = |j: usize| {
+                    let f = (4 * i + j) as f32;
+                    let n = unit(Vec3::new(
+                        libm::sinf(f),
+                        libm::cosf(f * 1.3),
+                        libm::sinf(f * 0.7),
+                    ));
+                    let at = Vec3::new(libm::sinf(f * 0.3), libm::cosf(f * 0.9), 0.5);
+                    let v = unit(Vec3::new(0.2, -0.3, 1.0) + at * 0.1);
+                    let base = [0.5, 0.25 + 0.01 * j as f32, 1.0];
+                    (n, at, v, base)
+                };
+                let s: [_; 4] = std::array::from_fn(sample);
+                let f4 = |g: &dyn Fn(usize) -> f32| F4::new([g(0), g(1), g(2), g(3)]);
+                let vec4 = |g: &dyn Fn(usize) -> Vec3| {
+                    [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)]
+                };
+                let c = p.light_lanes(
+                    &lanes_of,
+                    [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
+                    vec4(&|j| s[j].1),
+                    vec4(&|j| s[j].0),
+                    vec4(&|j| s[j].2),
+                    &m,
+                );
+                let c = c.map(F4::to_array);
+                for (j, &(n, at, v, base)) in s.iter().enumerate() {
+                    let want = p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m);
+                    let got = [c[0][j], c[1][j], c[2][j]];
+                    assert!(close(got, want, 1e-5), "{set} {i} {j}: {got:?} vs {want:?}");
+                }
+            }
+        }
+        // What does not go in lanes: a disk, five lights, translucency, cel.
+        let disk = Source {
+            emitter: Emitter::Disk {
+                position: [0.0, 0.0, 4.0],
+                radius: 1.0,
+                reach2: 16.0,
+            },
+            radiance: [1.0; 3],
+        };
+        p.lights = vec![disk];
+        assert!(LaneLights::of(&p).is_none());
+        p.lights = vec![directional([0.0, 0.0, 1.0], [1.0; 3]); 5];
+        assert!(LaneLights::of(&p).is_none());
+        p.lights.truncate(1);
+        p.model = Model::Cel { bands: 3.0 };
+        assert!(LaneLights::of(&p).is_none());
+    }
+
+    #[test]
     fn light_colour_and_intensity_scale_diffuse_and_specular() {
         let mut p = params();
         let m = p.material;
