@@ -7,10 +7,13 @@
 //! Never culled in a PNG render. Normals are interpolated per sample from
 //! the corner normals (smooth) or taken per face (flat); nothing is stored
 //! per sample but the triangle id, so flat shading allocates no normal plane.
-//! The default single directional light runs its own monomorphic loop
-//! (`Lighting::light_key`); 2–4 directional or point Blinn-Phong lights
-//! without translucency run in lanes (`Lighting::light_pack`); any other
-//! light list or model the general one (`Lighting::light_many`).
+//! Blinn-Phong under 1–4 directional or point lights without translucency
+//! (the default and the reference's multi-light example) takes the lanes
+//! path: four samples at once, one per v128 lane (`Lighting::light_lanes`,
+//! see `shade_lanes`). With per-group materials the default light runs
+//! its own scalar loop (`Lighting::light_key`) and 2–4 lights side by side
+//! in lanes (`Lighting::light_pack`); any other light list or model the
+//! general one (`Lighting::light_many`).
 
 use std::sync::Arc;
 
@@ -655,5 +658,147 @@ fn shade_lanes_run(
             }
         }
         at += 4;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Mesh, MeshBuilder};
+    use crate::graph::FrameSize;
+    use crate::passes::raster::{rasterize_tile, RasterParams};
+    use crate::shading::lighting::{Emitter, Source};
+    use crate::shading::Exponent;
+
+    /// A bumpy 12 × 12-quad sheet facing +z, about 2 across, with vertex colours.
+    fn sheet() -> Mesh {
+        let mut b = MeshBuilder::default();
+        let n = 12;
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (
+                    i as f64 / n as f64 * 2.0 - 1.0,
+                    j as f64 / n as f64 * 2.0 - 1.0,
+                );
+                b.positions
+                    .push([x, y, 0.3 * (3.0 * x).sin() * (2.0 * y).cos()]);
+                b.vertex_colors.push([
+                    0.2 + 0.6 * (i as f32 / n as f32),
+                    0.5,
+                    0.9 - 0.5 * (j as f32 / n as f32),
+                ]);
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let v = (j * (n + 1) + i) as u32;
+                let w = v + n as u32 + 1;
+                b.indices.extend([[v, v + 1, w + 1], [v, w + 1, w]]);
+            }
+        }
+        b.finish()
+    }
+
+    /// Shades the sheet under the default camera through the lanes path and
+    /// through the scalar every-light path; returns the largest difference.
+    fn lanes_against_scalar(lights: Vec<Source>, colors: bool, perspective: bool) -> f32 {
+        let mesh = sheet();
+        let frame = FrameSize {
+            width: 80,
+            height: 80,
+            factor: 1,
+        };
+        let config = crate::config::Config::default();
+        let camera = crate::camera::resolve(&config, &mesh, 1.0).expect("a camera");
+        let setup = Setup::new(
+            &mesh,
+            camera.view_proj_f32(),
+            frame,
+            RasterParams {
+                cull_backface: true,
+                flip_winding: false,
+            },
+        );
+        let mut surface = Surface::new(&mesh, &config).expect("a surface");
+        assert!(surface.vertex_colors.is_some(), "the file's vertex colours");
+        if !colors {
+            surface.vertex_colors = None;
+        }
+        let mut params = Lighting::new(&config, &camera, &mesh);
+        params.lights = lights;
+        params.material = Material::new(0.5, 32.0, 0.15);
+        params.hemisphere = Some(([0.8, 0.8, 1.0], [0.4, 0.3, 0.2]));
+        params.fresnel = (0.3, Exponent::new(5.0));
+        if !perspective {
+            params.view_dir = Some([0.1, -0.2, 1.0]);
+        }
+        let lanes = LaneLights::of(&params).expect("the lanes path applies");
+        let rect = (0, 0, 64, 64);
+        let n = 64 * 64;
+        let (mut ids, mut depth) = (vec![0u32; n], vec![0f32; n]);
+        rasterize_tile(&setup, 0, rect, &mut ids, &mut depth);
+        let covered = ids.iter().filter(|&&id| id != NONE).count();
+        assert!(covered > 1000, "the sheet covers {covered} samples");
+        let mut a = [vec![-1f32; n], vec![-1f32; n], vec![-1f32; n]];
+        let mut b = a.clone();
+        {
+            let [r, g, bl] = &mut a;
+            let out = [&mut &mut r[..], &mut &mut g[..], &mut &mut bl[..]];
+            shade_lanes(&setup, &surface, &params, &lanes, rect, &ids, out);
+        }
+        {
+            let [r, g, bl] = &mut b;
+            let out = [&mut &mut r[..], &mut &mut g[..], &mut &mut bl[..]];
+            let many = Many::<BLINN_PHONG, false>(&params);
+            shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+        }
+        let mut worst = 0f32;
+        for s in 0..n {
+            for k in 0..3 {
+                if ids[s] == NONE {
+                    // Uncovered samples keep what was there.
+                    assert_eq!(a[k][s], -1.0, "sample {s} was written");
+                } else {
+                    worst = worst.max((a[k][s] - b[k][s]).abs());
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_lanes_path_shades_what_the_scalar_path_does() {
+        let directional = |v: [f32; 3], radiance: [f32; 3]| Source {
+            emitter: Emitter::Directional {
+                towards: unit(Vec3::from_array(v)).to_array(),
+            },
+            radiance,
+        };
+        let point = |position: [f32; 3], radiance: [f32; 3]| Source {
+            emitter: Emitter::Point {
+                position,
+                reach2: 9.0,
+            },
+            radiance,
+        };
+        let key = vec![directional([1.0, 2.0, 3.0], [1.0; 3])];
+        let three = vec![
+            point([2.0, 2.0, 1.0], [1.2, 0.3, 0.3]),
+            point([-2.0, 1.0, 2.0], [0.3, 1.0, 0.3]),
+            directional([0.0, 1.0, 0.2], [0.1, 0.1, 0.5]),
+        ];
+        for lights in [key, three] {
+            for colors in [false, true] {
+                for perspective in [true, false] {
+                    let worst = lanes_against_scalar(lights.clone(), colors, perspective);
+                    // Rounding only: far below one 8-bit step.
+                    assert!(
+                        worst < 2e-5,
+                        "{} lights, colours {colors}, perspective {perspective}: {worst}",
+                        lights.len()
+                    );
+                }
+            }
+        }
     }
 }

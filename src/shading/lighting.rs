@@ -289,7 +289,8 @@ pub fn falloff(reach2: f32, d2: f32) -> f32 {
 /// `[f32; 4]` arrays that the optimiser partly turns into SIMD (v128 in the
 /// plugin, where one instruction is one fuel whatever its width: the adds
 /// and multiplies become f32x4, the guarded sqrt/div and selects stay
-/// scalar): the shade pass's Blinn-Phong loop for 2–4 such lights. Unused
+/// scalar): the shade pass's Blinn-Phong loop for 2–4 such lights when
+/// `highlight` gives groups their own materials (else `LaneLights`). Unused
 /// lanes have no radiance. The reference's 3 lights (2 points, 1
 /// directional) on the default bunny, 500²: `shade` 64.4 M wasm fuel
 /// through `light_many`, 50.5 M with a per-lane loop, 45.3 M stage by
@@ -1141,9 +1142,8 @@ mod tests {
                 };
                 let s: [_; 4] = std::array::from_fn(sample);
                 let f4 = |g: &dyn Fn(usize) -> f32| F4::new([g(0), g(1), g(2), g(3)]);
-                let vec4 = |g: &dyn Fn(usize) -> Vec3| {
-                    [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)]
-                };
+                let vec4 =
+                    |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
                 let c = p.light_lanes(
                     &lanes_of,
                     [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
