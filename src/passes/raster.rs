@@ -125,6 +125,50 @@ struct ClipVert {
     b: [f32; 3],
 }
 
+/// A vertex in sample space: snapped position (1/256 sample), NDC depth and 1/w.
+#[derive(Clone, Copy, Debug, Default)]
+struct Snapped {
+    x: i32,
+    y: i32,
+    z: f32,
+    iw: f32,
+}
+
+/// Outcode bits of a clip-space vertex: outside one frustum plane each
+/// (a triangle with all three vertices outside one plane is dropped) …
+const FRUSTUM: u8 = 0b11_1111;
+/// … and outside the depth range or the guard band: a triangle with such a
+/// vertex goes through the clipper.
+const NEEDS_CLIP: u8 = 1 << 6;
+
+#[inline(always)]
+fn outcode(p: Vec4) -> u8 {
+    let frustum = (p.z < 0.0) as u8
+        | ((p.z > p.w) as u8) << 1
+        | ((p.x > p.w) as u8) << 2
+        | ((p.x < -p.w) as u8) << 3
+        | ((p.y > p.w) as u8) << 4
+        | ((p.y < -p.w) as u8) << 5;
+    let inside = p.z >= 0.0 && p.w > 0.0 && p.x.abs() <= GUARD * p.w && p.y.abs() <= GUARD * p.w;
+    frustum | if inside { 0 } else { NEEDS_CLIP }
+}
+
+/// Clip space → sample space (y down), snapped to 1/256 sample.
+#[inline(always)]
+fn snap(p: Vec4, sw: f32, sh: f32) -> Snapped {
+    let iw = 1.0 / p.w;
+    let nx = p.x * iw;
+    let ny = p.y * iw;
+    let sx = (nx * 0.5 + 0.5) * sw;
+    let sy = (0.5 - ny * 0.5) * sh;
+    Snapped {
+        x: round(sx * ONE as f32),
+        y: round(sy * ONE as f32),
+        z: p.z * iw,
+        iw,
+    }
+}
+
 impl Setup {
     /// Transform, clip, snap, cull and bin the mesh's triangles, all opaque.
     pub fn new(mesh: &Mesh, view_proj: Mat4, frame: FrameSize, params: RasterParams) -> Setup {
@@ -140,65 +184,83 @@ impl Setup {
         params: RasterParams,
         layers: Layers,
     ) -> Setup {
-        let clip: Vec<Vec4> = mesh
-            .positions
-            .iter()
-            .map(|p| view_proj * Vec4::new(p[0], p[1], p[2], 1.0))
-            .collect();
         let (sw, sh) = frame.samples();
+        // Per vertex, once: the clip-space position, its outcode and, for
+        // vertices inside the guard band, the snapped sample-space position
+        // that a triangle's setup reads (the 1M-triangle torus shares 500k
+        // vertices): torus 1M setup 499 → 241 M native instructions a render
+        // (callgrind), bunny 500² build 3.6 → 2.4 M wasm fuel.
+        let n = mesh.positions.len();
+        let mut clip: Vec<Vec4> = Vec::with_capacity(n);
+        let mut code: Vec<u8> = Vec::with_capacity(n);
+        let mut snapped: Vec<Snapped> = Vec::with_capacity(n);
+        for p in &mesh.positions {
+            let c = view_proj * Vec4::new(p[0], p[1], p[2], 1.0);
+            let k = outcode(c);
+            clip.push(c);
+            code.push(k);
+            snapped.push(if k & NEEDS_CLIP == 0 {
+                snap(c, sw as f32, sh as f32)
+            } else {
+                Snapped::default()
+            });
+        }
         let mut s = Setup::default();
         let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
         let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
         for (t, tri) in mesh.indices.iter().enumerate() {
-            let v = tri.map(|i| clip[i as usize]);
-            // Trivial reject: all three vertices outside one plane. One
-            // outcode per vertex, ANDed (a closure per plane, called through
-            // `dyn Fn`, cost a third of setup on a 1M-triangle mesh).
-            let code = |p: Vec4| {
-                (p.z < 0.0) as u8
-                    | ((p.z > p.w) as u8) << 1
-                    | ((p.x > p.w) as u8) << 2
-                    | ((p.x < -p.w) as u8) << 3
-                    | ((p.y > p.w) as u8) << 4
-                    | ((p.y < -p.w) as u8) << 5
-            };
-            if code(v[0]) & code(v[1]) & code(v[2]) != 0 {
+            let [a, b, c] = tri.map(|i| i as usize);
+            let (ka, kb, kc) = (code[a], code[b], code[c]);
+            // Trivial reject: all three vertices outside one plane.
+            if ka & kb & kc & FRUSTUM != 0 {
                 continue;
             }
-            let inside_all = v.iter().all(|p| {
-                p.z >= 0.0 && p.w > 0.0 && p.x.abs() <= GUARD * p.w && p.y.abs() <= GUARD * p.w
-            });
+            if (ka | kb | kc) & NEEDS_CLIP == 0 {
+                s.push(
+                    t as u32,
+                    [snapped[a], snapped[b], snapped[c]],
+                    None,
+                    sw,
+                    sh,
+                    params,
+                    &layers,
+                );
+                continue;
+            }
             poly.clear();
             poly.extend((0..3).map(|k| {
                 let mut b = [0.0; 3];
                 b[k] = 1.0;
-                ClipVert { p: v[k], b }
-            }));
-            if !inside_all {
-                // Sutherland–Hodgman against z ≥ 0 and the guard band.
-                let planes: [fn(Vec4) -> f32; 5] = [
-                    |p| p.z,
-                    |p| GUARD * p.w - p.x,
-                    |p| GUARD * p.w + p.x,
-                    |p| GUARD * p.w - p.y,
-                    |p| GUARD * p.w + p.y,
-                ];
-                for plane in planes {
-                    clip_polygon(&poly, &mut tmp, plane);
-                    std::mem::swap(&mut poly, &mut tmp);
-                    if poly.len() < 3 {
-                        break;
-                    }
+                ClipVert {
+                    p: clip[tri[k] as usize],
+                    b,
                 }
+            }));
+            // Sutherland–Hodgman against z ≥ 0 and the guard band.
+            let planes: [fn(Vec4) -> f32; 5] = [
+                |p| p.z,
+                |p| GUARD * p.w - p.x,
+                |p| GUARD * p.w + p.x,
+                |p| GUARD * p.w - p.y,
+                |p| GUARD * p.w + p.y,
+            ];
+            for plane in planes {
+                clip_polygon(&poly, &mut tmp, plane);
+                std::mem::swap(&mut poly, &mut tmp);
                 if poly.len() < 3 {
-                    continue;
+                    break;
                 }
             }
+            if poly.len() < 3 {
+                continue;
+            }
+            let at = |v: ClipVert| snap(v.p, sw as f32, sh as f32);
             for k in 1..poly.len() - 1 {
+                let v = [poly[0], poly[k], poly[k + 1]];
                 s.push(
                     t as u32,
-                    [poly[0], poly[k], poly[k + 1]],
-                    !inside_all,
+                    v.map(at),
+                    Some(v.map(|v| v.b)),
                     sw,
                     sh,
                     params,
@@ -210,55 +272,44 @@ impl Setup {
         s
     }
 
+    /// Add one sub-triangle of original triangle `source`, unless it covers
+    /// nothing, faces away when culled or is fully transparent. `bary`: its
+    /// vertices' barycentric coordinates in the original triangle when it
+    /// was made by clipping (`None`: the original's vertices in order).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn push(
         &mut self,
         source: u32,
-        v: [ClipVert; 3],
-        clipped: bool,
+        v: [Snapped; 3],
+        bary: Option<[[f32; 3]; 3]>,
         sw: u32,
         sh: u32,
         params: RasterParams,
         layers: &Layers,
     ) {
-        let mut x = [0i32; 3];
-        let mut y = [0i32; 3];
-        let mut z = [0f32; 3];
-        let mut iw = [0f32; 3];
-        for k in 0..3 {
-            let w = v[k].p.w;
-            iw[k] = 1.0 / w;
-            let nx = v[k].p.x * iw[k];
-            let ny = v[k].p.y * iw[k];
-            z[k] = v[k].p.z * iw[k];
-            // NDC → sample space (y down), snapped to 1/256 sample.
-            let sx = (nx * 0.5 + 0.5) * sw as f32;
-            let sy = (0.5 - ny * 0.5) * sh as f32;
-            x[k] = round(sx * ONE as f32);
-            y[k] = round(sy * ONE as f32);
-        }
+        let [v0, v1, v2] = v;
         // A triangle whose bounding box holds no sample centre of the
         // frame covers nothing: dropped before its depth plane and bins.
         // Most of a 1M-triangle mesh at 500² is such slivers and specks:
         // this cut its setup + raster from 900 M to 713 M instructions a
         // render (callgrind, native).
-        let half = ONE / 2;
-        let first = |v: [i32; 3]| {
-            (v.iter().min().copied().unwrap_or(0) as i64 - half + ONE - 1) >> SUBPIXEL_BITS
-        };
-        let last =
-            |v: [i32; 3]| (v.iter().max().copied().unwrap_or(0) as i64 - half) >> SUBPIXEL_BITS;
         // (Lines drawn along the edges reach beyond the triangle: then keep it.)
-        if layers.bin_margin == 0.0
-            && (first(x).max(0) > last(x).min(sw as i64 - 1)
-                || first(y).max(0) > last(y).min(sh as i64 - 1))
-        {
-            return;
+        if layers.bin_margin == 0.0 {
+            let half = ONE / 2;
+            let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
+            let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
+            let first = |v: i32| ((v as i64 - half + ONE - 1) >> SUBPIXEL_BITS).max(0);
+            let last = |v: i32, n: u32| ((v as i64 - half) >> SUBPIXEL_BITS).min(n as i64 - 1);
+            if first(x0) > last(x1, sw) || first(y0) > last(y1, sh) {
+                return;
+            }
         }
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
         // negative area here.
-        let area = (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
-            - (y[1] as i64 - y[0] as i64) * (x[2] as i64 - x[0] as i64);
+        let area = (v1.x as i64 - v0.x as i64) * (v2.y as i64 - v0.y as i64)
+            - (v1.y as i64 - v0.y as i64) * (v2.x as i64 - v0.x as i64);
         if area == 0 {
             return;
         }
@@ -283,15 +334,13 @@ impl Setup {
         // Rasterization wants positive area: swap two vertices otherwise.
         let swapped = area < 0;
         let order = if swapped { [0usize, 2, 1] } else { [0, 1, 2] };
-        let xs = order.map(|k| x[k]);
-        let ys = order.map(|k| y[k]);
-        let zs = order.map(|k| z[k]);
+        let vs = order.map(|k| v[k]);
         // Depth plane through the three snapped vertices (in f64, stored f32).
         let p = |k: usize| {
             (
-                xs[k] as f64 / ONE as f64,
-                ys[k] as f64 / ONE as f64,
-                zs[k] as f64,
+                vs[k].x as f64 / ONE as f64,
+                vs[k].y as f64 / ONE as f64,
+                vs[k].z as f64,
             )
         };
         let (p0, p1, p2) = (p(0), p(1), p(2));
@@ -301,30 +350,33 @@ impl Setup {
         let dzdx = (uz * vy - vz * uy) / det;
         let dzdy = (vz * ux - uz * vx) / det;
         let c = p0.2 - dzdx * p0.0 - dzdy * p0.1;
-        self.xs.push(xs);
-        self.ys.push(ys);
+        self.xs.push(vs.map(|v| v.x));
+        self.ys.push(vs.map(|v| v.y));
         self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
-        self.inv_w.push(order.map(|k| iw[k]));
+        self.inv_w.push(vs.map(|v| v.iw));
         self.source
             .push(source | if back { BACK_FACING } else { 0 });
-        let mut mask = 0u8;
-        for k in 0..3 {
-            let (p, q) = (&v[order[k]].b, &v[order[(k + 1) % 3]].b);
-            if (0..3).any(|j| p[j] == 0.0 && q[j] == 0.0) {
-                mask |= 1 << k;
-            }
-        }
-        self.edge_mask.push(mask);
         if let Some(a) = alpha {
             self.alpha.push(a.min(1.0));
         }
-        if clipped {
-            self.clip_ref.push(self.clip_bary.len() as u32);
-            self.clip_bary.push(order.map(|k| v[k].b));
-        } else if swapped {
-            self.clip_ref.push(SWAPPED);
-        } else {
-            self.clip_ref.push(IDENTITY);
+        match bary {
+            Some(b) => {
+                let mut mask = 0u8;
+                for k in 0..3 {
+                    let (p, q) = (&b[order[k]], &b[order[(k + 1) % 3]]);
+                    if (0..3).any(|j| p[j] == 0.0 && q[j] == 0.0) {
+                        mask |= 1 << k;
+                    }
+                }
+                self.edge_mask.push(mask);
+                self.clip_ref.push(self.clip_bary.len() as u32);
+                self.clip_bary.push(order.map(|k| b[k]));
+            }
+            None => {
+                // The original's three edges.
+                self.edge_mask.push(0b111);
+                self.clip_ref.push(if swapped { SWAPPED } else { IDENTITY });
+            }
         }
     }
 
@@ -335,29 +387,27 @@ impl Setup {
         let tile = (TILE * frame.factor) as i64 * ONE;
         let (sw, sh) = frame.samples();
         let pad = (margin.max(0.0) * ONE as f32).ceil() as i64;
+        // Tile ranges as [x0, x1, y0, y1] (inclusive; x0 > x1 when none):
+        // 8 bytes a sub-triangle instead of an Option of four usizes.
         let range = |lo: i32, hi: i32, n: usize, max: u32| {
             let lo = (lo as i64 - pad).max(0);
             let hi = (hi as i64 + pad).min(max as i64 * ONE - 1);
             if hi < lo {
                 return None;
             }
-            Some(((lo / tile) as usize, ((hi / tile) as usize).min(n - 1)))
+            Some(((lo / tile) as u16, ((hi / tile) as usize).min(n - 1) as u16))
         };
-        let rects: Vec<_> = (0..self.xs.len())
-            .map(|i| {
-                let (x, y) = (self.xs[i], self.ys[i]);
-                range(
-                    *x.iter().min().unwrap_or(&0),
-                    *x.iter().max().unwrap_or(&0),
-                    tx,
-                    sw,
-                )
-                .zip(range(
-                    *y.iter().min().unwrap_or(&0),
-                    *y.iter().max().unwrap_or(&0),
-                    ty,
-                    sh,
-                ))
+        let rects: Vec<[u16; 4]> = self
+            .xs
+            .iter()
+            .zip(&self.ys)
+            .map(|(x, y)| {
+                let rx = range(x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]), tx, sw);
+                let ry = range(y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]), ty, sh);
+                match rx.zip(ry) {
+                    Some(((x0, x1), (y0, y1))) => [x0, x1, y0, y1],
+                    None => [1, 0, 1, 0],
+                }
             })
             .collect();
         let alpha = &self.alpha;
@@ -497,22 +547,20 @@ impl BaryRun<'_> {
     }
 }
 
-/// The tiles a sub-triangle's box overlaps: ((x0, x1), (y0, y1)), inclusive.
-type TileRange = Option<((usize, usize), (usize, usize))>;
-
 /// A tile binning (CSR: per tile a start, then the sub-triangle ids in
-/// submission order) of the sub-triangles `keep` selects, from their tile ranges.
+/// submission order) of the sub-triangles `keep` selects, from their tile
+/// ranges `[x0, x1, y0, y1]`.
 fn csr(
-    rects: &[TileRange],
+    rects: &[[u16; 4]],
     tx: usize,
     ty: usize,
     keep: impl Fn(usize) -> bool,
 ) -> (Vec<u32>, Vec<u32>) {
     let mut count = vec![0u32; tx * ty + 1];
-    for (i, r) in rects.iter().enumerate() {
-        if let (Some(((x0, x1), (y0, y1))), true) = (r, keep(i)) {
-            for j in *y0..=*y1 {
-                for k in *x0..=*x1 {
+    for (i, &[x0, x1, y0, y1]) in rects.iter().enumerate() {
+        if keep(i) {
+            for j in y0 as usize..=y1 as usize {
+                for k in x0 as usize..=x1 as usize {
                     count[j * tx + k + 1] += 1;
                 }
             }
@@ -523,10 +571,10 @@ fn csr(
     }
     let mut fill = count.clone();
     let mut bins = vec![0; count[tx * ty] as usize];
-    for (i, r) in rects.iter().enumerate() {
-        if let (Some(((x0, x1), (y0, y1))), true) = (r, keep(i)) {
-            for j in *y0..=*y1 {
-                for k in *x0..=*x1 {
+    for (i, &[x0, x1, y0, y1]) in rects.iter().enumerate() {
+        if keep(i) {
+            for j in y0 as usize..=y1 as usize {
+                for k in x0 as usize..=x1 as usize {
                     let t = j * tx + k;
                     bins[fill[t] as usize] = i as u32;
                     fill[t] += 1;
