@@ -670,21 +670,82 @@ pub fn rasterize_tile(
         return;
     }
     depths[..n].fill(f32::INFINITY);
+    let (ids, depths) = (&mut ids[..n], &mut depths[..n]);
     for &i in setup.bin_of(tile) {
         let id = i;
         for_each_span(setup, i as usize, rect, |span| {
-            // The span's slices zipped: no bounds check per sample (the
-            // default bunny render went from 62.6 to 59.8 M wasm fuel).
-            let ids_row = &mut ids[span.base + span.lo..=span.base + span.hi];
-            let dep_row = &mut depths[span.base + span.lo..=span.base + span.hi];
-            for (c, (d, t)) in dep_row.iter_mut().zip(ids_row.iter_mut()).enumerate() {
-                let z = span.z0 + span.dzdx * (span.lo + c) as f32;
-                if z < *d {
-                    *d = z;
-                    *t = id;
+            depth_test_span(ids, depths, span, id);
+        });
+    }
+}
+
+/// The depth test and write of one span: where `span`'s depth is nearer
+/// than `depths`, it and `id` replace what is there.
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+#[inline(always)]
+fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
+    // The span's slices zipped: no bounds check per sample (the
+    // default bunny render went from 62.6 to 59.8 M wasm fuel).
+    let ids_row = &mut ids[span.base + span.lo..=span.base + span.hi];
+    let dep_row = &mut depths[span.base + span.lo..=span.base + span.hi];
+    for (c, (d, t)) in dep_row.iter_mut().zip(ids_row.iter_mut()).enumerate() {
+        let z = span.z0 + span.dzdx * (span.lo + c) as i32 as f32;
+        if z < *d {
+            *d = z;
+            *t = id;
+        }
+    }
+}
+
+/// [`depth_test_span`] four samples at a time in v128 lanes. Each lane
+/// computes exactly the scalar `z0 + dzdx · c` (IEEE f32 multiply, then
+/// add), so the result is bit-identical to the native build. The last
+/// group's lanes past the span are masked off: they read and write back
+/// what is there. (Bunny raster 500² 4.2 → 3.8 M wasm fuel, 2000² 28.7 → 23.0 M.)
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
+    use core::arch::wasm32::*;
+    let n = ids.len().min(depths.len());
+    let (start, end) = (span.base + span.lo, span.base + span.hi + 1);
+    let lane = i32x4(0, 1, 2, 3);
+    let (z0, dzdx, idv) = (
+        f32x4_splat(span.z0),
+        f32x4_splat(span.dzdx),
+        u32x4_splat(id),
+    );
+    let mut s = start;
+    while s < end {
+        if s + 4 > n {
+            // The plane's last samples: one at a time.
+            for k in s..end {
+                let z = span.z0 + span.dzdx * (span.lo + k - start) as i32 as f32;
+                if z < depths[k] {
+                    depths[k] = z;
+                    ids[k] = id;
                 }
             }
-        });
+            return;
+        }
+        let c = i32x4_add(i32x4_splat((span.lo + s - start) as i32), lane);
+        let z = f32x4_add(z0, f32x4_mul(dzdx, f32x4_convert_i32x4(c)));
+        let inside = i32x4_lt(lane, i32x4_splat((end - s) as i32));
+        // SAFETY: s + 4 ≤ n ≤ the length of both slices; v128 loads and
+        // stores need no alignment.
+        let (dp, tp) = unsafe {
+            (
+                depths.as_mut_ptr().add(s) as *mut v128,
+                ids.as_mut_ptr().add(s) as *mut v128,
+            )
+        };
+        let (d, t) = unsafe { (v128_load(dp), v128_load(tp)) };
+        let nearer = v128_and(f32x4_lt(z, d), inside);
+        unsafe {
+            v128_store(dp, v128_bitselect(z, d, nearer));
+            v128_store(tp, v128_bitselect(idv, t, nearer));
+        }
+        s += 4;
     }
 }
 
@@ -724,6 +785,11 @@ pub fn for_each_span(
     let by0 =
         ((*y.iter().min().unwrap_or(&0) as i64 - half + ONE - 1) >> SUBPIXEL_BITS) - oy as i64;
     let by1 = ((*y.iter().max().unwrap_or(&0) as i64 - half) >> SUBPIXEL_BITS) - oy as i64;
+    // A triangle covers at most half of its own box, so a box the tile
+    // did not cut is hardly ever fully covered (and the row solve below
+    // finds the same spans anyway): the twelve corner tests only when the
+    // tile cut the box.
+    let cut = bx0 < 0 || by0 < 0 || bx1 > tw as i64 - 1 || by1 > th as i64 - 1;
     let (bx0, by0) = (bx0.max(0), by0.max(0));
     let (bx1, by1) = (bx1.min(tw as i64 - 1), by1.min(th as i64 - 1));
     if bx0 > bx1 || by0 > by1 {
@@ -754,12 +820,13 @@ pub fn for_each_span(
     // linear, so non-negative at the four corners means inside everywhere.
     let corner = |k: usize, cx: i64, cy: i64| e_row[k] + a[k] * cx + b[k] * cy;
     let (cw, ch) = (bx1 - bx0, by1 - by0);
-    let full = (0..3).all(|k| {
-        corner(k, 0, 0) >= 0
-            && corner(k, cw, 0) >= 0
-            && corner(k, 0, ch) >= 0
-            && corner(k, cw, ch) >= 0
-    });
+    let full = cut
+        && (0..3).all(|k| {
+            corner(k, 0, 0) >= 0
+                && corner(k, cw, 0) >= 0
+                && corner(k, 0, ch) >= 0
+                && corner(k, cw, ch) >= 0
+        });
     for row in 0..=(by1 - by0) as usize {
         let y = by0 as usize + row;
         let base = y * stride + bx0 as usize;
