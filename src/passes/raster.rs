@@ -585,12 +585,6 @@ fn csr(
     (count, bins)
 }
 
-/// ⌈n / d⌉ for d > 0 (integers of either sign).
-#[inline]
-fn div_ceil(n: i64, d: i64) -> i64 {
-    -((-n).div_euclid(d))
-}
-
 /// Round half away from zero, as `f32::round`, without its libm call
 /// (3% of a 1M-triangle render natively).
 #[inline]
@@ -827,6 +821,31 @@ pub fn for_each_span(
                 && corner(k, 0, ch) >= 0
                 && corner(k, cw, ch) >= 0
         });
+    // The covered span of a row, solved from the three edge functions
+    // (E + a·c ≥ 0 for integer c) instead of testing every sample of the
+    // bounding box: exactly the samples the per-sample test would take,
+    // at a cost that follows the area, not the box (thin slanted
+    // triangles, the Rubik's cube's bevels, had boxes many times their
+    // area). Edge k bounds the span by ⌊E/|a|⌋ (below: c ≥ −⌊E/a⌋ when
+    // a > 0; above: c ≤ ⌊E/−a⌋ when a < 0; a = 0: |a| taken as 1, the row
+    // is empty when E < 0). That floor is kept as quotient and remainder
+    // and stepped row to row by b's (E grows by b a row): two divisions an
+    // edge a triangle instead of one an edge a row (bunny raster 500²
+    // 3.8 → 3.0 M wasm fuel, 2000² 23.0 → 18.3 M).
+    let mut q = [0i64; 3];
+    let mut rem = [0i64; 3];
+    let mut d = [1i64; 3];
+    let mut bq = [0i64; 3];
+    let mut br = [0i64; 3];
+    if !full {
+        for k in 0..3 {
+            d[k] = a[k].abs().max(1);
+            q[k] = e_row[k].div_euclid(d[k]);
+            rem[k] = e_row[k] - q[k] * d[k];
+            bq[k] = b[k].div_euclid(d[k]);
+            br[k] = b[k] - bq[k] * d[k];
+        }
+    }
     for row in 0..=(by1 - by0) as usize {
         let y = by0 as usize + row;
         let base = y * stride + bx0 as usize;
@@ -834,21 +853,20 @@ pub fn for_each_span(
         let (lo, hi) = if full {
             (0, w - 1)
         } else {
-            // The covered span of the row, solved from the three edge
-            // functions (E + a·c ≥ 0 for integer c) instead of testing
-            // every sample of the bounding box: exactly the samples the
-            // per-sample test would take, at a cost that follows the
-            // area, not the box. Thin slanted triangles (the Rubik's
-            // cube's bevels) had boxes many times their area.
-            let r = row as i64;
             let (mut lo, mut hi) = (0i64, w as i64 - 1);
             for k in 0..3 {
-                let e = e_row[k] + b[k] * r;
                 match a[k].signum() {
-                    1 => lo = lo.max(div_ceil(-e, a[k])),
-                    -1 => hi = hi.min(e.div_euclid(-a[k])),
-                    _ if e < 0 => hi = -1,
+                    1 => lo = lo.max(-q[k]),
+                    -1 => hi = hi.min(q[k]),
+                    _ if q[k] < 0 => hi = -1,
                     _ => {}
+                }
+                // The next row's ⌊E/d⌋.
+                q[k] += bq[k];
+                rem[k] += br[k];
+                if rem[k] >= d[k] {
+                    rem[k] -= d[k];
+                    q[k] += 1;
                 }
             }
             if lo > hi {
@@ -959,6 +977,68 @@ mod tests {
             }
             assert!(setup.xs.len() == 2);
             assert!(once.iter().filter(|&&c| c == 1).count() > 3000);
+        }
+    }
+
+    #[test]
+    fn row_spans_are_exactly_the_samples_the_edge_functions_cover() {
+        // Random sub-triangles (tiny to larger than a tile, clipped by the
+        // tile or not) against a per-sample test of the three edge
+        // functions with the top-left rule.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |n: i32| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i32
+        };
+        let rect = (64, 32, 64, 48);
+        for case in 0..3000 {
+            let scale = [3, 40, 700, 9000][case % 4];
+            let (cx, cy) = (64 * ONE as i32 + next(64 * 256), 32 * 256 + next(48 * 256));
+            let mut x = [0; 3];
+            let mut y = [0; 3];
+            for k in 0..3 {
+                x[k] = cx + next(2 * scale * 256 + 1) - scale * 256;
+                y[k] = cy + next(2 * scale * 256 + 1) - scale * 256;
+            }
+            let area = (x[1] - x[0]) as i64 * (y[2] - y[0]) as i64
+                - (y[1] - y[0]) as i64 * (x[2] - x[0]) as i64;
+            if area == 0 {
+                continue;
+            }
+            if area < 0 {
+                x.swap(1, 2);
+                y.swap(1, 2);
+            }
+            let mut setup = Setup::default();
+            setup.xs.push(x);
+            setup.ys.push(y);
+            setup.depth.push([0.0; 3]);
+            let mut got = vec![false; 64 * 48];
+            for_each_span(&setup, 0, rect, |s| {
+                for c in s.lo..=s.hi {
+                    assert!(!got[s.base + c], "case {case}: a sample twice");
+                    got[s.base + c] = true;
+                }
+            });
+            for sy in 0..48 {
+                for sx in 0..64 {
+                    let px = (64 + sx) as i64 * ONE + ONE / 2;
+                    let py = (32 + sy) as i64 * ONE + ONE / 2;
+                    let inside = (0..3).all(|k| {
+                        let (vx, vy) = (x[k] as i64, y[k] as i64);
+                        let (dx, dy) = (x[(k + 1) % 3] as i64 - vx, y[(k + 1) % 3] as i64 - vy);
+                        let e = dx * (py - vy) - dy * (px - vx);
+                        if (dy == 0 && dx > 0) || dy < 0 {
+                            e >= 0
+                        } else {
+                            e > 0
+                        }
+                    });
+                    assert_eq!(got[sy * 64 + sx], inside, "case {case}: sample {sx}, {sy}");
+                }
+            }
         }
     }
 
