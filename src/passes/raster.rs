@@ -116,6 +116,9 @@ pub struct Setup {
     /// when there are none).
     pub translucent_start: Vec<u32>,
     pub translucent: Vec<u32>,
+    /// Sub-triangles known at setup to cover no sample: kept (ids stay
+    /// those of every other sub-triangle) but binned nowhere.
+    unbinned: Vec<u32>,
 }
 
 #[derive(Clone, Copy)]
@@ -125,13 +128,15 @@ struct ClipVert {
     b: [f32; 3],
 }
 
-/// A vertex in sample space: snapped position (1/256 sample), NDC depth and 1/w.
+/// A vertex in sample space: snapped position (1/256 sample), NDC depth
+/// and 1/w, with its clip-space outcode (one load a corner for a triangle).
 #[derive(Clone, Copy, Debug, Default)]
 struct Snapped {
     x: i32,
     y: i32,
     z: f32,
     iw: f32,
+    code: u8,
 }
 
 /// Outcode bits of a clip-space vertex: outside one frustum plane each
@@ -166,6 +171,7 @@ fn snap(p: Vec4, sw: f32, sh: f32) -> Snapped {
         y: round(sy * ONE as f32),
         z: p.z * iw,
         iw,
+        code: 0,
     }
 }
 
@@ -190,41 +196,38 @@ impl Setup {
         // that a triangle's setup reads (the 1M-triangle torus shares 500k
         // vertices): torus 1M setup 499 → 241 M native instructions a render
         // (callgrind), bunny 500² build 3.6 → 2.4 M wasm fuel.
-        let n = mesh.positions.len();
-        let mut clip: Vec<Vec4> = Vec::with_capacity(n);
-        let mut code: Vec<u8> = Vec::with_capacity(n);
-        let mut snapped: Vec<Snapped> = Vec::with_capacity(n);
-        for p in &mesh.positions {
-            let c = view_proj * Vec4::new(p[0], p[1], p[2], 1.0);
-            let k = outcode(c);
-            clip.push(c);
-            code.push(k);
-            snapped.push(if k & NEEDS_CLIP == 0 {
-                snap(c, sw as f32, sh as f32)
-            } else {
-                Snapped::default()
-            });
-        }
+        // (The clipper recomputes the clip-space positions it needs: same
+        // product, same result.)
+        let to_clip = |i: u32| {
+            let p = mesh.positions[i as usize];
+            view_proj * Vec4::new(p[0], p[1], p[2], 1.0)
+        };
+        let snapped: Vec<Snapped> = mesh
+            .positions
+            .iter()
+            .map(|p| {
+                let c = view_proj * Vec4::new(p[0], p[1], p[2], 1.0);
+                let code = outcode(c);
+                let s = if code & NEEDS_CLIP == 0 {
+                    snap(c, sw as f32, sh as f32)
+                } else {
+                    Snapped::default()
+                };
+                Snapped { code, ..s }
+            })
+            .collect();
         let mut s = Setup::default();
         let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
         let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
         for (t, tri) in mesh.indices.iter().enumerate() {
-            let [a, b, c] = tri.map(|i| i as usize);
-            let (ka, kb, kc) = (code[a], code[b], code[c]);
+            let v = tri.map(|i| snapped[i as usize]);
+            let (ka, kb, kc) = (v[0].code, v[1].code, v[2].code);
             // Trivial reject: all three vertices outside one plane.
             if ka & kb & kc & FRUSTUM != 0 {
                 continue;
             }
             if (ka | kb | kc) & NEEDS_CLIP == 0 {
-                s.push(
-                    t as u32,
-                    [snapped[a], snapped[b], snapped[c]],
-                    None,
-                    sw,
-                    sh,
-                    params,
-                    &layers,
-                );
+                s.push(t as u32, v, None, sw, sh, params, &layers);
                 continue;
             }
             poly.clear();
@@ -232,7 +235,7 @@ impl Setup {
                 let mut b = [0.0; 3];
                 b[k] = 1.0;
                 ClipVert {
-                    p: clip[tri[k] as usize],
+                    p: to_clip(tri[k]),
                     b,
                 }
             }));
@@ -295,14 +298,19 @@ impl Setup {
         // this cut its setup + raster from 900 M to 713 M instructions a
         // render (callgrind, native).
         // (Lines drawn along the edges reach beyond the triangle: then keep it.)
+        let half = ONE / 2;
+        let mut single = None;
         if layers.bin_margin == 0.0 {
-            let half = ONE / 2;
             let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
             let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
             let first = |v: i32| ((v as i64 - half + ONE - 1) >> SUBPIXEL_BITS).max(0);
             let last = |v: i32, n: u32| ((v as i64 - half) >> SUBPIXEL_BITS).min(n as i64 - 1);
-            if first(x0) > last(x1, sw) || first(y0) > last(y1, sh) {
+            let (fx, lx, fy, ly) = (first(x0), last(x1, sw), first(y0), last(y1, sh));
+            if fx > lx || fy > ly {
                 return;
+            }
+            if fx == lx && fy == ly {
+                single = Some((fx, fy));
             }
         }
         // Twice the signed area in y-down sample space. Screen y points
@@ -350,6 +358,23 @@ impl Setup {
         let dzdx = (uz * vy - vz * uy) / det;
         let dzdy = (vz * ux - uz * vx) / det;
         let c = p0.2 - dzdx * p0.0 - dzdy * p0.1;
+        if let Some((cx, cy)) = single {
+            // The box holds one sample centre of the frame: when the
+            // triangle misses it (the top-left rule as the raster's), the
+            // sub-triangle keeps its id but is binned nowhere (torus 1M:
+            // 86,458 of its 142,794 sub-triangles; with the raster's
+            // one-sample path, setup+raster 270 → 244 M instructions).
+            let (px, py) = (cx * ONE + half, cy * ONE + half);
+            let covered = (0..3).all(|k| {
+                let (vx, vy) = (vs[k].x as i64, vs[k].y as i64);
+                let (dx, dy) = (vs[(k + 1) % 3].x as i64 - vx, vs[(k + 1) % 3].y as i64 - vy);
+                let bias = if (dy == 0 && dx > 0) || dy < 0 { 0 } else { -1 };
+                dx * (py - vy) - dy * (px - vx) + bias >= 0
+            });
+            if !covered {
+                self.unbinned.push(self.xs.len() as u32);
+            }
+        }
         self.xs.push(vs.map(|v| v.x));
         self.ys.push(vs.map(|v| v.y));
         self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
@@ -397,7 +422,7 @@ impl Setup {
             }
             Some(((lo / tile) as u16, ((hi / tile) as usize).min(n - 1) as u16))
         };
-        let rects: Vec<[u16; 4]> = self
+        let mut rects: Vec<[u16; 4]> = self
             .xs
             .iter()
             .zip(&self.ys)
@@ -410,6 +435,9 @@ impl Setup {
                 }
             })
             .collect();
+        for &i in &self.unbinned {
+            rects[i as usize] = [1, 0, 1, 0];
+        }
         let alpha = &self.alpha;
         let opaque = |i: usize| alpha.get(i).is_none_or(|&a| a >= 1.0);
         (self.bin_start, self.bins) = csr(&rects, tx, ty, opaque);
@@ -589,7 +617,9 @@ fn csr(
 /// (3% of a 1M-triangle render natively).
 #[inline]
 fn round(v: f32) -> i32 {
-    (v + if v >= 0.0 { 0.5 } else { -0.5 }) as i32
+    // copysign instead of a branch: the same sums (−0 and NaN round to 0
+    // either way), branch-free (torus 1M: 14.5 → 6.0 M instructions).
+    (v + 0.5f32.copysign(v)) as i32
 }
 
 /// One Sutherland–Hodgman step: keep the part of `src` where `dist ≥ 0`.
@@ -809,6 +839,20 @@ pub fn for_each_span(
     let [dzdx, dzdy, dz0] = setup.depth[i];
     let z_row0 =
         dzdx * ((ox as i64 + bx0) as f32 + 0.5) + dzdy * ((oy as i64 + by0) as f32 + 0.5) + dz0;
+    if bx0 == bx1 && by0 == by1 {
+        // One sample of the tile (most of the 1M torus's sub-triangles):
+        // its edge functions are `e_row`.
+        if e_row.iter().all(|&e| e >= 0) {
+            visit(Span {
+                base: by0 as usize * stride + bx0 as usize,
+                lo: 0,
+                hi: 0,
+                z0: z_row0 + dzdy * 0usize as f32,
+                dzdx,
+            });
+        }
+        return;
+    }
     let w = (bx1 - bx0 + 1) as usize;
     // A sub-triangle covering the whole box needs no edge tests: E is
     // linear, so non-negative at the four corners means inside everywhere.
@@ -842,8 +886,11 @@ pub fn for_each_span(
             d[k] = a[k].abs().max(1);
             q[k] = e_row[k].div_euclid(d[k]);
             rem[k] = e_row[k] - q[k] * d[k];
-            bq[k] = b[k].div_euclid(d[k]);
-            br[k] = b[k] - bq[k] * d[k];
+            // One row (most triangles of the 1M torus): no step.
+            if by1 > by0 {
+                bq[k] = b[k].div_euclid(d[k]);
+                br[k] = b[k] - bq[k] * d[k];
+            }
         }
     }
     for row in 0..=(by1 - by0) as usize {
