@@ -309,7 +309,9 @@ impl Setup {
             if fx > lx || fy > ly {
                 return;
             }
-            if fx == lx && fy == ly {
+            // (Not in wasm: the bunny's few specks did not pay for the
+            // test there, build 2.5 → 2.8 M fuel at 500².)
+            if cfg!(not(target_arch = "wasm32")) && fx == lx && fy == ly {
                 single = Some((fx, fy));
             }
         }
@@ -839,9 +841,10 @@ pub fn for_each_span(
     let [dzdx, dzdy, dz0] = setup.depth[i];
     let z_row0 =
         dzdx * ((ox as i64 + bx0) as f32 + 0.5) + dzdy * ((oy as i64 + by0) as f32 + 0.5) + dz0;
-    if bx0 == bx1 && by0 == by1 {
+    if cfg!(not(target_arch = "wasm32")) && bx0 == bx1 && by0 == by1 {
         // One sample of the tile (most of the 1M torus's sub-triangles):
-        // its edge functions are `e_row`.
+        // its edge functions are `e_row`. (Natively: the wasm bunny's
+        // raster went 3.1 → 3.2 M fuel with it.)
         if e_row.iter().all(|&e| e >= 0) {
             visit(Span {
                 base: by0 as usize * stride + bx0 as usize,
