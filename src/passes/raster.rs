@@ -116,6 +116,9 @@ pub struct Setup {
     /// when there are none).
     pub translucent_start: Vec<u32>,
     pub translucent: Vec<u32>,
+    /// Sub-triangles known at setup to cover no sample: kept (ids stay
+    /// those of every other sub-triangle) but binned nowhere.
+    unbinned: Vec<u32>,
 }
 
 #[derive(Clone, Copy)]
@@ -123,6 +126,53 @@ struct ClipVert {
     p: Vec4,
     /// Barycentric coordinates in the original triangle.
     b: [f32; 3],
+}
+
+/// A vertex in sample space: snapped position (1/256 sample), NDC depth
+/// and 1/w, with its clip-space outcode (one load a corner for a triangle).
+#[derive(Clone, Copy, Debug, Default)]
+struct Snapped {
+    x: i32,
+    y: i32,
+    z: f32,
+    iw: f32,
+    code: u8,
+}
+
+/// Outcode bits of a clip-space vertex: outside one frustum plane each
+/// (a triangle with all three vertices outside one plane is dropped) …
+const FRUSTUM: u8 = 0b11_1111;
+/// … and outside the depth range or the guard band: a triangle with such a
+/// vertex goes through the clipper.
+const NEEDS_CLIP: u8 = 1 << 6;
+
+#[inline(always)]
+fn outcode(p: Vec4) -> u8 {
+    let frustum = (p.z < 0.0) as u8
+        | ((p.z > p.w) as u8) << 1
+        | ((p.x > p.w) as u8) << 2
+        | ((p.x < -p.w) as u8) << 3
+        | ((p.y > p.w) as u8) << 4
+        | ((p.y < -p.w) as u8) << 5;
+    let inside = p.z >= 0.0 && p.w > 0.0 && p.x.abs() <= GUARD * p.w && p.y.abs() <= GUARD * p.w;
+    frustum | if inside { 0 } else { NEEDS_CLIP }
+}
+
+/// Clip space → sample space (y down), snapped to 1/256 sample.
+#[inline(always)]
+fn snap(p: Vec4, sw: f32, sh: f32) -> Snapped {
+    let iw = 1.0 / p.w;
+    let nx = p.x * iw;
+    let ny = p.y * iw;
+    let sx = (nx * 0.5 + 0.5) * sw;
+    let sy = (0.5 - ny * 0.5) * sh;
+    Snapped {
+        x: round(sx * ONE as f32),
+        y: round(sy * ONE as f32),
+        z: p.z * iw,
+        iw,
+        code: 0,
+    }
 }
 
 impl Setup {
@@ -140,65 +190,80 @@ impl Setup {
         params: RasterParams,
         layers: Layers,
     ) -> Setup {
-        let clip: Vec<Vec4> = mesh
+        let (sw, sh) = frame.samples();
+        // Per vertex, once: the clip-space position, its outcode and, for
+        // vertices inside the guard band, the snapped sample-space position
+        // that a triangle's setup reads (the 1M-triangle torus shares 500k
+        // vertices): torus 1M setup 499 → 241 M native instructions a render
+        // (callgrind), bunny 500² build 3.6 → 2.4 M wasm fuel.
+        // (The clipper recomputes the clip-space positions it needs: same
+        // product, same result.)
+        let to_clip = |i: u32| {
+            let p = mesh.positions[i as usize];
+            view_proj * Vec4::new(p[0], p[1], p[2], 1.0)
+        };
+        let snapped: Vec<Snapped> = mesh
             .positions
             .iter()
-            .map(|p| view_proj * Vec4::new(p[0], p[1], p[2], 1.0))
+            .map(|p| {
+                let c = view_proj * Vec4::new(p[0], p[1], p[2], 1.0);
+                let code = outcode(c);
+                let s = if code & NEEDS_CLIP == 0 {
+                    snap(c, sw as f32, sh as f32)
+                } else {
+                    Snapped::default()
+                };
+                Snapped { code, ..s }
+            })
             .collect();
-        let (sw, sh) = frame.samples();
         let mut s = Setup::default();
         let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
         let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
         for (t, tri) in mesh.indices.iter().enumerate() {
-            let v = tri.map(|i| clip[i as usize]);
-            // Trivial reject: all three vertices outside one plane. One
-            // outcode per vertex, ANDed (a closure per plane, called through
-            // `dyn Fn`, cost a third of setup on a 1M-triangle mesh).
-            let code = |p: Vec4| {
-                (p.z < 0.0) as u8
-                    | ((p.z > p.w) as u8) << 1
-                    | ((p.x > p.w) as u8) << 2
-                    | ((p.x < -p.w) as u8) << 3
-                    | ((p.y > p.w) as u8) << 4
-                    | ((p.y < -p.w) as u8) << 5
-            };
-            if code(v[0]) & code(v[1]) & code(v[2]) != 0 {
+            let v = tri.map(|i| snapped[i as usize]);
+            let (ka, kb, kc) = (v[0].code, v[1].code, v[2].code);
+            // Trivial reject: all three vertices outside one plane.
+            if ka & kb & kc & FRUSTUM != 0 {
                 continue;
             }
-            let inside_all = v.iter().all(|p| {
-                p.z >= 0.0 && p.w > 0.0 && p.x.abs() <= GUARD * p.w && p.y.abs() <= GUARD * p.w
-            });
+            if (ka | kb | kc) & NEEDS_CLIP == 0 {
+                s.push(t as u32, v, None, sw, sh, params, &layers);
+                continue;
+            }
             poly.clear();
             poly.extend((0..3).map(|k| {
                 let mut b = [0.0; 3];
                 b[k] = 1.0;
-                ClipVert { p: v[k], b }
-            }));
-            if !inside_all {
-                // Sutherland–Hodgman against z ≥ 0 and the guard band.
-                let planes: [fn(Vec4) -> f32; 5] = [
-                    |p| p.z,
-                    |p| GUARD * p.w - p.x,
-                    |p| GUARD * p.w + p.x,
-                    |p| GUARD * p.w - p.y,
-                    |p| GUARD * p.w + p.y,
-                ];
-                for plane in planes {
-                    clip_polygon(&poly, &mut tmp, plane);
-                    std::mem::swap(&mut poly, &mut tmp);
-                    if poly.len() < 3 {
-                        break;
-                    }
+                ClipVert {
+                    p: to_clip(tri[k]),
+                    b,
                 }
+            }));
+            // Sutherland–Hodgman against z ≥ 0 and the guard band.
+            let planes: [fn(Vec4) -> f32; 5] = [
+                |p| p.z,
+                |p| GUARD * p.w - p.x,
+                |p| GUARD * p.w + p.x,
+                |p| GUARD * p.w - p.y,
+                |p| GUARD * p.w + p.y,
+            ];
+            for plane in planes {
+                clip_polygon(&poly, &mut tmp, plane);
+                std::mem::swap(&mut poly, &mut tmp);
                 if poly.len() < 3 {
-                    continue;
+                    break;
                 }
             }
+            if poly.len() < 3 {
+                continue;
+            }
+            let at = |v: ClipVert| snap(v.p, sw as f32, sh as f32);
             for k in 1..poly.len() - 1 {
+                let v = [poly[0], poly[k], poly[k + 1]];
                 s.push(
                     t as u32,
-                    [poly[0], poly[k], poly[k + 1]],
-                    !inside_all,
+                    v.map(at),
+                    Some(v.map(|v| v.b)),
                     sw,
                     sh,
                     params,
@@ -210,55 +275,51 @@ impl Setup {
         s
     }
 
+    /// Add one sub-triangle of original triangle `source`, unless it covers
+    /// nothing, faces away when culled or is fully transparent. `bary`: its
+    /// vertices' barycentric coordinates in the original triangle when it
+    /// was made by clipping (`None`: the original's vertices in order).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn push(
         &mut self,
         source: u32,
-        v: [ClipVert; 3],
-        clipped: bool,
+        v: [Snapped; 3],
+        bary: Option<[[f32; 3]; 3]>,
         sw: u32,
         sh: u32,
         params: RasterParams,
         layers: &Layers,
     ) {
-        let mut x = [0i32; 3];
-        let mut y = [0i32; 3];
-        let mut z = [0f32; 3];
-        let mut iw = [0f32; 3];
-        for k in 0..3 {
-            let w = v[k].p.w;
-            iw[k] = 1.0 / w;
-            let nx = v[k].p.x * iw[k];
-            let ny = v[k].p.y * iw[k];
-            z[k] = v[k].p.z * iw[k];
-            // NDC → sample space (y down), snapped to 1/256 sample.
-            let sx = (nx * 0.5 + 0.5) * sw as f32;
-            let sy = (0.5 - ny * 0.5) * sh as f32;
-            x[k] = round(sx * ONE as f32);
-            y[k] = round(sy * ONE as f32);
-        }
+        let [v0, v1, v2] = v;
         // A triangle whose bounding box holds no sample centre of the
         // frame covers nothing: dropped before its depth plane and bins.
         // Most of a 1M-triangle mesh at 500² is such slivers and specks:
         // this cut its setup + raster from 900 M to 713 M instructions a
         // render (callgrind, native).
-        let half = ONE / 2;
-        let first = |v: [i32; 3]| {
-            (v.iter().min().copied().unwrap_or(0) as i64 - half + ONE - 1) >> SUBPIXEL_BITS
-        };
-        let last =
-            |v: [i32; 3]| (v.iter().max().copied().unwrap_or(0) as i64 - half) >> SUBPIXEL_BITS;
         // (Lines drawn along the edges reach beyond the triangle: then keep it.)
-        if layers.bin_margin == 0.0
-            && (first(x).max(0) > last(x).min(sw as i64 - 1)
-                || first(y).max(0) > last(y).min(sh as i64 - 1))
-        {
-            return;
+        let half = ONE / 2;
+        let mut single = None;
+        if layers.bin_margin == 0.0 {
+            let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
+            let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
+            let first = |v: i32| ((v as i64 - half + ONE - 1) >> SUBPIXEL_BITS).max(0);
+            let last = |v: i32, n: u32| ((v as i64 - half) >> SUBPIXEL_BITS).min(n as i64 - 1);
+            let (fx, lx, fy, ly) = (first(x0), last(x1, sw), first(y0), last(y1, sh));
+            if fx > lx || fy > ly {
+                return;
+            }
+            // (Not in wasm: the bunny's few specks did not pay for the
+            // test there, build 2.5 → 2.8 M fuel at 500².)
+            if cfg!(not(target_arch = "wasm32")) && fx == lx && fy == ly {
+                single = Some((fx, fy));
+            }
         }
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
         // negative area here.
-        let area = (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
-            - (y[1] as i64 - y[0] as i64) * (x[2] as i64 - x[0] as i64);
+        let area = (v1.x as i64 - v0.x as i64) * (v2.y as i64 - v0.y as i64)
+            - (v1.y as i64 - v0.y as i64) * (v2.x as i64 - v0.x as i64);
         if area == 0 {
             return;
         }
@@ -283,15 +344,13 @@ impl Setup {
         // Rasterization wants positive area: swap two vertices otherwise.
         let swapped = area < 0;
         let order = if swapped { [0usize, 2, 1] } else { [0, 1, 2] };
-        let xs = order.map(|k| x[k]);
-        let ys = order.map(|k| y[k]);
-        let zs = order.map(|k| z[k]);
+        let vs = order.map(|k| v[k]);
         // Depth plane through the three snapped vertices (in f64, stored f32).
         let p = |k: usize| {
             (
-                xs[k] as f64 / ONE as f64,
-                ys[k] as f64 / ONE as f64,
-                zs[k] as f64,
+                vs[k].x as f64 / ONE as f64,
+                vs[k].y as f64 / ONE as f64,
+                vs[k].z as f64,
             )
         };
         let (p0, p1, p2) = (p(0), p(1), p(2));
@@ -301,30 +360,50 @@ impl Setup {
         let dzdx = (uz * vy - vz * uy) / det;
         let dzdy = (vz * ux - uz * vx) / det;
         let c = p0.2 - dzdx * p0.0 - dzdy * p0.1;
-        self.xs.push(xs);
-        self.ys.push(ys);
-        self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
-        self.inv_w.push(order.map(|k| iw[k]));
-        self.source
-            .push(source | if back { BACK_FACING } else { 0 });
-        let mut mask = 0u8;
-        for k in 0..3 {
-            let (p, q) = (&v[order[k]].b, &v[order[(k + 1) % 3]].b);
-            if (0..3).any(|j| p[j] == 0.0 && q[j] == 0.0) {
-                mask |= 1 << k;
+        if let Some((cx, cy)) = single {
+            // The box holds one sample centre of the frame: when the
+            // triangle misses it (the top-left rule as the raster's), the
+            // sub-triangle keeps its id but is binned nowhere (torus 1M:
+            // 86,458 of its 142,794 sub-triangles; with the raster's
+            // one-sample path, setup+raster 270 → 244 M instructions).
+            let (px, py) = (cx * ONE + half, cy * ONE + half);
+            let covered = (0..3).all(|k| {
+                let (vx, vy) = (vs[k].x as i64, vs[k].y as i64);
+                let (dx, dy) = (vs[(k + 1) % 3].x as i64 - vx, vs[(k + 1) % 3].y as i64 - vy);
+                let bias = if (dy == 0 && dx > 0) || dy < 0 { 0 } else { -1 };
+                dx * (py - vy) - dy * (px - vx) + bias >= 0
+            });
+            if !covered {
+                self.unbinned.push(self.xs.len() as u32);
             }
         }
-        self.edge_mask.push(mask);
+        self.xs.push(vs.map(|v| v.x));
+        self.ys.push(vs.map(|v| v.y));
+        self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
+        self.inv_w.push(vs.map(|v| v.iw));
+        self.source
+            .push(source | if back { BACK_FACING } else { 0 });
         if let Some(a) = alpha {
             self.alpha.push(a.min(1.0));
         }
-        if clipped {
-            self.clip_ref.push(self.clip_bary.len() as u32);
-            self.clip_bary.push(order.map(|k| v[k].b));
-        } else if swapped {
-            self.clip_ref.push(SWAPPED);
-        } else {
-            self.clip_ref.push(IDENTITY);
+        match bary {
+            Some(b) => {
+                let mut mask = 0u8;
+                for k in 0..3 {
+                    let (p, q) = (&b[order[k]], &b[order[(k + 1) % 3]]);
+                    if (0..3).any(|j| p[j] == 0.0 && q[j] == 0.0) {
+                        mask |= 1 << k;
+                    }
+                }
+                self.edge_mask.push(mask);
+                self.clip_ref.push(self.clip_bary.len() as u32);
+                self.clip_bary.push(order.map(|k| b[k]));
+            }
+            None => {
+                // The original's three edges.
+                self.edge_mask.push(0b111);
+                self.clip_ref.push(if swapped { SWAPPED } else { IDENTITY });
+            }
         }
     }
 
@@ -335,31 +414,32 @@ impl Setup {
         let tile = (TILE * frame.factor) as i64 * ONE;
         let (sw, sh) = frame.samples();
         let pad = (margin.max(0.0) * ONE as f32).ceil() as i64;
+        // Tile ranges as [x0, x1, y0, y1] (inclusive; x0 > x1 when none):
+        // 8 bytes a sub-triangle instead of an Option of four usizes.
         let range = |lo: i32, hi: i32, n: usize, max: u32| {
             let lo = (lo as i64 - pad).max(0);
             let hi = (hi as i64 + pad).min(max as i64 * ONE - 1);
             if hi < lo {
                 return None;
             }
-            Some(((lo / tile) as usize, ((hi / tile) as usize).min(n - 1)))
+            Some(((lo / tile) as u16, ((hi / tile) as usize).min(n - 1) as u16))
         };
-        let rects: Vec<_> = (0..self.xs.len())
-            .map(|i| {
-                let (x, y) = (self.xs[i], self.ys[i]);
-                range(
-                    *x.iter().min().unwrap_or(&0),
-                    *x.iter().max().unwrap_or(&0),
-                    tx,
-                    sw,
-                )
-                .zip(range(
-                    *y.iter().min().unwrap_or(&0),
-                    *y.iter().max().unwrap_or(&0),
-                    ty,
-                    sh,
-                ))
+        let mut rects: Vec<[u16; 4]> = self
+            .xs
+            .iter()
+            .zip(&self.ys)
+            .map(|(x, y)| {
+                let rx = range(x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]), tx, sw);
+                let ry = range(y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]), ty, sh);
+                match rx.zip(ry) {
+                    Some(((x0, x1), (y0, y1))) => [x0, x1, y0, y1],
+                    None => [1, 0, 1, 0],
+                }
             })
             .collect();
+        for &i in &self.unbinned {
+            rects[i as usize] = [1, 0, 1, 0];
+        }
         let alpha = &self.alpha;
         let opaque = |i: usize| alpha.get(i).is_none_or(|&a| a >= 1.0);
         (self.bin_start, self.bins) = csr(&rects, tx, ty, opaque);
@@ -497,22 +577,20 @@ impl BaryRun<'_> {
     }
 }
 
-/// The tiles a sub-triangle's box overlaps: ((x0, x1), (y0, y1)), inclusive.
-type TileRange = Option<((usize, usize), (usize, usize))>;
-
 /// A tile binning (CSR: per tile a start, then the sub-triangle ids in
-/// submission order) of the sub-triangles `keep` selects, from their tile ranges.
+/// submission order) of the sub-triangles `keep` selects, from their tile
+/// ranges `[x0, x1, y0, y1]`.
 fn csr(
-    rects: &[TileRange],
+    rects: &[[u16; 4]],
     tx: usize,
     ty: usize,
     keep: impl Fn(usize) -> bool,
 ) -> (Vec<u32>, Vec<u32>) {
     let mut count = vec![0u32; tx * ty + 1];
-    for (i, r) in rects.iter().enumerate() {
-        if let (Some(((x0, x1), (y0, y1))), true) = (r, keep(i)) {
-            for j in *y0..=*y1 {
-                for k in *x0..=*x1 {
+    for (i, &[x0, x1, y0, y1]) in rects.iter().enumerate() {
+        if keep(i) {
+            for j in y0 as usize..=y1 as usize {
+                for k in x0 as usize..=x1 as usize {
                     count[j * tx + k + 1] += 1;
                 }
             }
@@ -523,10 +601,10 @@ fn csr(
     }
     let mut fill = count.clone();
     let mut bins = vec![0; count[tx * ty] as usize];
-    for (i, r) in rects.iter().enumerate() {
-        if let (Some(((x0, x1), (y0, y1))), true) = (r, keep(i)) {
-            for j in *y0..=*y1 {
-                for k in *x0..=*x1 {
+    for (i, &[x0, x1, y0, y1]) in rects.iter().enumerate() {
+        if keep(i) {
+            for j in y0 as usize..=y1 as usize {
+                for k in x0 as usize..=x1 as usize {
                     let t = j * tx + k;
                     bins[fill[t] as usize] = i as u32;
                     fill[t] += 1;
@@ -537,17 +615,13 @@ fn csr(
     (count, bins)
 }
 
-/// ⌈n / d⌉ for d > 0 (integers of either sign).
-#[inline]
-fn div_ceil(n: i64, d: i64) -> i64 {
-    -((-n).div_euclid(d))
-}
-
 /// Round half away from zero, as `f32::round`, without its libm call
 /// (3% of a 1M-triangle render natively).
 #[inline]
 fn round(v: f32) -> i32 {
-    (v + if v >= 0.0 { 0.5 } else { -0.5 }) as i32
+    // copysign instead of a branch: the same sums (−0 and NaN round to 0
+    // either way), branch-free (torus 1M: 14.5 → 6.0 M instructions).
+    (v + 0.5f32.copysign(v)) as i32
 }
 
 /// One Sutherland–Hodgman step: keep the part of `src` where `dist ≥ 0`.
@@ -622,21 +696,82 @@ pub fn rasterize_tile(
         return;
     }
     depths[..n].fill(f32::INFINITY);
+    let (ids, depths) = (&mut ids[..n], &mut depths[..n]);
     for &i in setup.bin_of(tile) {
         let id = i;
         for_each_span(setup, i as usize, rect, |span| {
-            // The span's slices zipped: no bounds check per sample (the
-            // default bunny render went from 62.6 to 59.8 M wasm fuel).
-            let ids_row = &mut ids[span.base + span.lo..=span.base + span.hi];
-            let dep_row = &mut depths[span.base + span.lo..=span.base + span.hi];
-            for (c, (d, t)) in dep_row.iter_mut().zip(ids_row.iter_mut()).enumerate() {
-                let z = span.z0 + span.dzdx * (span.lo + c) as f32;
-                if z < *d {
-                    *d = z;
-                    *t = id;
+            depth_test_span(ids, depths, span, id);
+        });
+    }
+}
+
+/// The depth test and write of one span: where `span`'s depth is nearer
+/// than `depths`, it and `id` replace what is there.
+#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+#[inline(always)]
+fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
+    // The span's slices zipped: no bounds check per sample (the
+    // default bunny render went from 62.6 to 59.8 M wasm fuel).
+    let ids_row = &mut ids[span.base + span.lo..=span.base + span.hi];
+    let dep_row = &mut depths[span.base + span.lo..=span.base + span.hi];
+    for (c, (d, t)) in dep_row.iter_mut().zip(ids_row.iter_mut()).enumerate() {
+        let z = span.z0 + span.dzdx * (span.lo + c) as i32 as f32;
+        if z < *d {
+            *d = z;
+            *t = id;
+        }
+    }
+}
+
+/// [`depth_test_span`] four samples at a time in v128 lanes. Each lane
+/// computes exactly the scalar `z0 + dzdx · c` (IEEE f32 multiply, then
+/// add), so the result is bit-identical to the native build. The last
+/// group's lanes past the span are masked off: they read and write back
+/// what is there. (Bunny raster 500² 4.2 → 3.8 M wasm fuel, 2000² 28.7 → 23.0 M.)
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
+    use core::arch::wasm32::*;
+    let n = ids.len().min(depths.len());
+    let (start, end) = (span.base + span.lo, span.base + span.hi + 1);
+    let lane = i32x4(0, 1, 2, 3);
+    let (z0, dzdx, idv) = (
+        f32x4_splat(span.z0),
+        f32x4_splat(span.dzdx),
+        u32x4_splat(id),
+    );
+    let mut s = start;
+    while s < end {
+        if s + 4 > n {
+            // The plane's last samples: one at a time.
+            for k in s..end {
+                let z = span.z0 + span.dzdx * (span.lo + k - start) as i32 as f32;
+                if z < depths[k] {
+                    depths[k] = z;
+                    ids[k] = id;
                 }
             }
-        });
+            return;
+        }
+        let c = i32x4_add(i32x4_splat((span.lo + s - start) as i32), lane);
+        let z = f32x4_add(z0, f32x4_mul(dzdx, f32x4_convert_i32x4(c)));
+        let inside = i32x4_lt(lane, i32x4_splat((end - s) as i32));
+        // SAFETY: s + 4 ≤ n ≤ the length of both slices; v128 loads and
+        // stores need no alignment.
+        let (dp, tp) = unsafe {
+            (
+                depths.as_mut_ptr().add(s) as *mut v128,
+                ids.as_mut_ptr().add(s) as *mut v128,
+            )
+        };
+        let (d, t) = unsafe { (v128_load(dp), v128_load(tp)) };
+        let nearer = v128_and(f32x4_lt(z, d), inside);
+        unsafe {
+            v128_store(dp, v128_bitselect(z, d, nearer));
+            v128_store(tp, v128_bitselect(idv, t, nearer));
+        }
+        s += 4;
     }
 }
 
@@ -676,6 +811,11 @@ pub fn for_each_span(
     let by0 =
         ((*y.iter().min().unwrap_or(&0) as i64 - half + ONE - 1) >> SUBPIXEL_BITS) - oy as i64;
     let by1 = ((*y.iter().max().unwrap_or(&0) as i64 - half) >> SUBPIXEL_BITS) - oy as i64;
+    // A triangle covers at most half of its own box, so a box the tile
+    // did not cut is hardly ever fully covered (and the row solve below
+    // finds the same spans anyway): the twelve corner tests only when the
+    // tile cut the box.
+    let cut = bx0 < 0 || by0 < 0 || bx1 > tw as i64 - 1 || by1 > th as i64 - 1;
     let (bx0, by0) = (bx0.max(0), by0.max(0));
     let (bx1, by1) = (bx1.min(tw as i64 - 1), by1.min(th as i64 - 1));
     if bx0 > bx1 || by0 > by1 {
@@ -701,17 +841,61 @@ pub fn for_each_span(
     let [dzdx, dzdy, dz0] = setup.depth[i];
     let z_row0 =
         dzdx * ((ox as i64 + bx0) as f32 + 0.5) + dzdy * ((oy as i64 + by0) as f32 + 0.5) + dz0;
+    if cfg!(not(target_arch = "wasm32")) && bx0 == bx1 && by0 == by1 {
+        // One sample of the tile (most of the 1M torus's sub-triangles):
+        // its edge functions are `e_row`. (Natively: the wasm bunny's
+        // raster went 3.1 → 3.2 M fuel with it.)
+        if e_row.iter().all(|&e| e >= 0) {
+            visit(Span {
+                base: by0 as usize * stride + bx0 as usize,
+                lo: 0,
+                hi: 0,
+                z0: z_row0 + dzdy * 0usize as f32,
+                dzdx,
+            });
+        }
+        return;
+    }
     let w = (bx1 - bx0 + 1) as usize;
     // A sub-triangle covering the whole box needs no edge tests: E is
     // linear, so non-negative at the four corners means inside everywhere.
     let corner = |k: usize, cx: i64, cy: i64| e_row[k] + a[k] * cx + b[k] * cy;
     let (cw, ch) = (bx1 - bx0, by1 - by0);
-    let full = (0..3).all(|k| {
-        corner(k, 0, 0) >= 0
-            && corner(k, cw, 0) >= 0
-            && corner(k, 0, ch) >= 0
-            && corner(k, cw, ch) >= 0
-    });
+    let full = cut
+        && (0..3).all(|k| {
+            corner(k, 0, 0) >= 0
+                && corner(k, cw, 0) >= 0
+                && corner(k, 0, ch) >= 0
+                && corner(k, cw, ch) >= 0
+        });
+    // The covered span of a row, solved from the three edge functions
+    // (E + a·c ≥ 0 for integer c) instead of testing every sample of the
+    // bounding box: exactly the samples the per-sample test would take,
+    // at a cost that follows the area, not the box (thin slanted
+    // triangles, the Rubik's cube's bevels, had boxes many times their
+    // area). Edge k bounds the span by ⌊E/|a|⌋ (below: c ≥ −⌊E/a⌋ when
+    // a > 0; above: c ≤ ⌊E/−a⌋ when a < 0; a = 0: |a| taken as 1, the row
+    // is empty when E < 0). That floor is kept as quotient and remainder
+    // and stepped row to row by b's (E grows by b a row): two divisions an
+    // edge a triangle instead of one an edge a row (bunny raster 500²
+    // 3.8 → 3.0 M wasm fuel, 2000² 23.0 → 18.3 M).
+    let mut q = [0i64; 3];
+    let mut rem = [0i64; 3];
+    let mut d = [1i64; 3];
+    let mut bq = [0i64; 3];
+    let mut br = [0i64; 3];
+    if !full {
+        for k in 0..3 {
+            d[k] = a[k].abs().max(1);
+            q[k] = e_row[k].div_euclid(d[k]);
+            rem[k] = e_row[k] - q[k] * d[k];
+            // One row (most triangles of the 1M torus): no step.
+            if by1 > by0 {
+                bq[k] = b[k].div_euclid(d[k]);
+                br[k] = b[k] - bq[k] * d[k];
+            }
+        }
+    }
     for row in 0..=(by1 - by0) as usize {
         let y = by0 as usize + row;
         let base = y * stride + bx0 as usize;
@@ -719,21 +903,20 @@ pub fn for_each_span(
         let (lo, hi) = if full {
             (0, w - 1)
         } else {
-            // The covered span of the row, solved from the three edge
-            // functions (E + a·c ≥ 0 for integer c) instead of testing
-            // every sample of the bounding box: exactly the samples the
-            // per-sample test would take, at a cost that follows the
-            // area, not the box. Thin slanted triangles (the Rubik's
-            // cube's bevels) had boxes many times their area.
-            let r = row as i64;
             let (mut lo, mut hi) = (0i64, w as i64 - 1);
             for k in 0..3 {
-                let e = e_row[k] + b[k] * r;
                 match a[k].signum() {
-                    1 => lo = lo.max(div_ceil(-e, a[k])),
-                    -1 => hi = hi.min(e.div_euclid(-a[k])),
-                    _ if e < 0 => hi = -1,
+                    1 => lo = lo.max(-q[k]),
+                    -1 => hi = hi.min(q[k]),
+                    _ if q[k] < 0 => hi = -1,
                     _ => {}
+                }
+                // The next row's ⌊E/d⌋.
+                q[k] += bq[k];
+                rem[k] += br[k];
+                if rem[k] >= d[k] {
+                    rem[k] -= d[k];
+                    q[k] += 1;
                 }
             }
             if lo > hi {
@@ -844,6 +1027,68 @@ mod tests {
             }
             assert!(setup.xs.len() == 2);
             assert!(once.iter().filter(|&&c| c == 1).count() > 3000);
+        }
+    }
+
+    #[test]
+    fn row_spans_are_exactly_the_samples_the_edge_functions_cover() {
+        // Random sub-triangles (tiny to larger than a tile, clipped by the
+        // tile or not) against a per-sample test of the three edge
+        // functions with the top-left rule.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |n: i32| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i32
+        };
+        let rect = (64, 32, 64, 48);
+        for case in 0..3000 {
+            let scale = [3, 40, 700, 9000][case % 4];
+            let (cx, cy) = (64 * ONE as i32 + next(64 * 256), 32 * 256 + next(48 * 256));
+            let mut x = [0; 3];
+            let mut y = [0; 3];
+            for k in 0..3 {
+                x[k] = cx + next(2 * scale * 256 + 1) - scale * 256;
+                y[k] = cy + next(2 * scale * 256 + 1) - scale * 256;
+            }
+            let area = (x[1] - x[0]) as i64 * (y[2] - y[0]) as i64
+                - (y[1] - y[0]) as i64 * (x[2] - x[0]) as i64;
+            if area == 0 {
+                continue;
+            }
+            if area < 0 {
+                x.swap(1, 2);
+                y.swap(1, 2);
+            }
+            let mut setup = Setup::default();
+            setup.xs.push(x);
+            setup.ys.push(y);
+            setup.depth.push([0.0; 3]);
+            let mut got = vec![false; 64 * 48];
+            for_each_span(&setup, 0, rect, |s| {
+                for c in s.lo..=s.hi {
+                    assert!(!got[s.base + c], "case {case}: a sample twice");
+                    got[s.base + c] = true;
+                }
+            });
+            for sy in 0..48 {
+                for sx in 0..64 {
+                    let px = (64 + sx) as i64 * ONE + ONE / 2;
+                    let py = (32 + sy) as i64 * ONE + ONE / 2;
+                    let inside = (0..3).all(|k| {
+                        let (vx, vy) = (x[k] as i64, y[k] as i64);
+                        let (dx, dy) = (x[(k + 1) % 3] as i64 - vx, y[(k + 1) % 3] as i64 - vy);
+                        let e = dx * (py - vy) - dy * (px - vx);
+                        if (dy == 0 && dx > 0) || dy < 0 {
+                            e >= 0
+                        } else {
+                            e > 0
+                        }
+                    });
+                    assert_eq!(got[sy * 64 + sx], inside, "case {case}: sample {sx}, {sy}");
+                }
+            }
         }
     }
 
