@@ -1,19 +1,37 @@
-//! OBJ parsing through tobj, behind a line-numbered pre-scan that validates
-//! what tobj reports without a line, and keeps groups and `usemtl` names.
+//! OBJ parsing: one pass over the bytes that builds the mesh directly.
 //!
-//! The pre-scan decodes the text (UTF-8, or UTF-16 with or without BOM),
-//! joins `\` continuation lines, strips `#` comments, resolves relative
-//! indices, checks every position index, drops the `w` weight and texture
-//! coordinates (unused), and records each face's group (`g`/`o`) and
-//! material (`usemtl`): tobj only keeps a material id when an MTL file
-//! defines it, and the MTL is not available inside Typst. It hands tobj a
-//! canonical text of `v`, `vn` and `f` lines, which tobj parses into an
-//! indexed mesh (`single_index`, so file normals stay per vertex);
-//! polygons are then ear clipped in their best-fit plane.
+//! The text is UTF-8 (BOM optional; bytes that are not UTF-8 only matter
+//! inside names and numbers, where they read as U+FFFD) or UTF-16 with or
+//! without BOM. `\` at the end of a line continues it on the next one; `#`
+//! at the start of a word starts a comment. Indices may be relative
+//! (negative) and positive ones may point forward (checked at the end).
+//! `v x y z` takes an optional `w` (a curve weight, ignored) or a colour
+//! `r g b` (vertices without one are white when others have one); `vt` is
+//! ignored; `g`/`o` name the faces' groups and `usemtl` their materials
+//! (kept by name: the MTL file is not available inside Typst). Quads and
+//! n-gons are ear clipped in their best-fit plane (`push_polygon`).
+//!
+//! Vertices are the distinct (position, normal) pairs of the face
+//! corners, in order of first use (positions no face uses are dropped), as
+//! tobj's `single_index` made them; file normals are used only when every
+//! corner has one and every normal reference is valid. A file without
+//! faces is a point set of all its positions.
+//!
+//! Why our own reader: the bunny (206 KB) cost 101 M wasmi fuel through a
+//! line-numbered pre-scan and tobj (tobj alone more than the whole 25 M
+//! parse-and-render target: a `String` per line, a hash map per corner);
+//! this reader costs 7.4 M (brain_skull: 202.6 → 26.6 M). tobj stays as a
+//! dev-dependency: tests/obj_oracle.rs loads every model and corpus file
+//! through both and compares.
+//!
+//! Fuel in wasmi 0.51 is charged when a function, loop iteration or `if`
+//! starts, for every instruction of it outside nested loops and `if`s,
+//! taken or not: hot loops here keep their bodies to a dispatch and calls,
+//! rare paths live in `#[inline(never)]` functions (figures where they are).
 
 use std::borrow::Cow;
 use std::collections::HashMap;
-use std::fmt::Write as _;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use smallvec::SmallVec;
 
@@ -21,116 +39,22 @@ use crate::geometry::{Mesh, MeshBuilder};
 use crate::io::{channel, push_polygon, unit_normals};
 use crate::{bail, Result};
 
+/// No normal on a corner.
+const NONE: u32 = u32::MAX;
+
 pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     if bytes.is_empty() {
         bail!("OBJ: byte 0: the file is empty");
     }
     let text = decode(bytes)?;
-    let mut opts = Options {
-        fill_colors: false,
-        use_normals: true,
-    };
-    let mut pre = prescan(&text, opts)?;
-    // Rare files need a second pass: colours on some `v` lines only (the
-    // others get white), or face normals that are missing or out of range
-    // somewhere (then none are used; the renderer computes its own).
-    let partial_colors = pre.colored > 0 && pre.colored < pre.vertices;
-    let partial_normals = pre.normal_refs > 0 && (pre.normal_refs < pre.refs || pre.bad_normal);
-    if partial_colors || partial_normals {
-        opts = Options {
-            fill_colors: partial_colors,
-            use_normals: !partial_normals,
-        };
-        pre = prescan(&text, opts)?;
-    }
-    if pre.faces == 0 {
-        // No faces: the vertices are a point set (or nothing).
-        let b = MeshBuilder {
-            positions: pre.vertex_positions()?,
-            ..Default::default()
-        };
-        return Ok(b.finish());
-    }
-
-    let load = tobj::LoadOptions {
-        single_index: true,
-        triangulate: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, _) = match tobj::load_obj_buf(&mut pre.text.as_bytes(), &load, |_| {
-        Err(tobj::LoadError::OpenFileFailed) // never called: the canonical text has no `mtllib`
-    }) {
-        Ok(loaded) => loaded,
-        Err(e) => return Err(pre.locate(e)),
-    };
-
-    let mut b = MeshBuilder::default();
-    let mut normals: Vec<[f64; 3]> = Vec::new();
-    let mut colors: Vec<[f32; 3]> = Vec::new();
-    let mut polygons: Vec<SmallVec<[u32; 4]>> = Vec::with_capacity(pre.faces);
-    for model in &models {
-        let m = &model.mesh;
-        let base = b.positions.len() as u32;
-        let nv = m.positions.len() / 3;
-        b.positions
-            .extend(m.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
-        if m.normals.len() == 3 * nv {
-            normals.extend(m.normals.chunks_exact(3).map(|n| [n[0], n[1], n[2]]));
-        }
-        if m.vertex_color.len() == 3 * nv {
-            colors.extend(
-                m.vertex_color
-                    .chunks_exact(3)
-                    .map(|c| [channel(c[0]), channel(c[1]), channel(c[2])]),
-            );
-        }
-        let mut at = 0;
-        let arities = m.face_arities.iter().map(|&n| n as usize);
-        let all_triangles = std::iter::repeat_n(3, m.indices.len() / 3);
-        let arities: Box<dyn Iterator<Item = usize>> = if m.face_arities.is_empty() {
-            Box::new(all_triangles)
-        } else {
-            Box::new(arities)
-        };
-        for n in arities {
-            let Some(face) = m.indices.get(at..at + n) else {
-                break;
-            };
-            polygons.push(face.iter().map(|&i| base + i).collect());
-            at += n;
-        }
-    }
-    if polygons.len() != pre.faces {
-        bail!(
-            "OBJ: line 1: tobj read {} faces where the pre-scan found {}",
-            polygons.len(),
-            pre.faces
-        );
-    }
-    for (f, poly) in polygons.iter().enumerate() {
-        let group = pre.named_groups.then(|| pre.face_groups[f]);
-        let material = pre.any_material.then(|| pre.face_materials[f]);
-        push_polygon(&mut b, poly, None, group, material);
-    }
-    if normals.len() == b.positions.len() {
-        b.normals = unit_normals(&normals).unwrap_or_default();
-    }
-    if colors.len() == b.positions.len() {
-        b.vertex_colors = colors;
-    }
-    if pre.named_groups {
-        b.group_names = pre.group_names;
-    }
-    if pre.any_material {
-        b.material_names = pre.material_names;
-    }
-    Ok(b.finish())
+    let mut scan = Scan::new(text.len());
+    scan.run(&text)?;
+    scan.finish()
 }
 
-/// The text of the file: UTF-8 (BOM optional, bad bytes replaced) or UTF-16
-/// (told by its BOM, or by NULs in every other byte of the first line).
-fn decode(bytes: &[u8]) -> Result<Cow<'_, str>> {
+/// The bytes of the text: UTF-8 as it is (BOM removed) or UTF-16 (told by
+/// its BOM, or by NULs in every other byte of the first line) re-encoded.
+fn decode(bytes: &[u8]) -> Result<Cow<'_, [u8]>> {
     let utf16 = match bytes {
         [0xFE, 0xFF, ..] => Some((true, 2)),
         [0xFF, 0xFE, ..] => Some((false, 2)),
@@ -156,393 +80,1317 @@ fn decode(bytes: &[u8]) -> Result<Cow<'_, str>> {
         let text: String = char::decode_utf16(units)
             .map(|c| c.unwrap_or(char::REPLACEMENT_CHARACTER))
             .collect();
-        return Ok(Cow::Owned(text));
+        return Ok(Cow::Owned(text.into_bytes()));
     }
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    Ok(String::from_utf8_lossy(bytes))
+    Ok(Cow::Borrowed(
+        bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes),
+    ))
 }
 
-#[derive(Clone, Copy)]
-struct Options {
-    /// Give `v` lines without colours white, because others have colours.
-    fill_colors: bool,
-    /// Pass normals (`vn` and `//n` refs) on to tobj.
-    use_normals: bool,
-}
-
-/// What the pre-scan found, and the canonical text it made for tobj.
-#[derive(Default)]
-struct Prescan {
-    text: String,
-    /// The source line of each line of `text`.
-    lines: Vec<u32>,
-    vertices: usize,
-    colored: usize,
-    faces: usize,
-    refs: usize,
-    normal_refs: usize,
-    bad_normal: bool,
-    face_groups: Vec<u16>,
-    group_names: Vec<String>,
-    named_groups: bool,
-    face_materials: Vec<u16>,
-    material_names: Vec<String>,
-    any_material: bool,
-}
-
-/// Ids by name in order of first use (the map is only looked up, never
-/// iterated, so ids are deterministic).
-/// Append `i` in decimal: `write!` cost 4.3 M of the bunny's 23 M prescan
-/// instructions (callgrind, native).
-fn push_index(text: &mut String, mut i: u64) {
-    let mut buf = [0u8; 20];
-    let mut k = buf.len();
-    loop {
-        k -= 1;
-        buf[k] = b'0' + (i % 10) as u8;
-        i /= 10;
-        if i == 0 {
-            break;
-        }
-    }
-    for &d in &buf[k..] {
-        text.push(d as char);
-    }
-}
-
+/// Ids by name in order of first use by a face (the map is only looked
+/// up, never iterated, so ids are deterministic).
 #[derive(Default)]
 struct Names {
     ids: HashMap<String, u16>,
-    /// The last name looked up: faces come in long runs of one group.
-    last: Option<(String, u16)>,
+    names: Vec<String>,
+    /// Some face had a name (not only the default one).
+    named: bool,
+    /// The name set by the last `g`/`o` (or `usemtl`) line.
+    current: Option<String>,
+    /// The id of `current`, once a face used it.
+    id: Option<u16>,
 }
 
 impl Names {
-    fn id(&mut self, name: &str, names: &mut Vec<String>, what: &str, line: usize) -> Result<u16> {
-        if let Some((last, id)) = &self.last {
-            if last == name {
-                return Ok(*id);
+    fn set(&mut self, name: Option<String>) {
+        self.current = name;
+        self.id = None;
+    }
+
+    /// The id of the current name (`default` when there is none), the
+    /// first time a face uses it after a `g`/`o` (`usemtl`) line.
+    fn resolve(&mut self, default: &str, what: &str, line: usize) -> Result<u16> {
+        self.named |= self.current.is_some();
+        let name = self.current.as_deref().unwrap_or(default);
+        let id = match self.ids.get(name) {
+            Some(&id) => id,
+            None => {
+                if self.names.len() > u16::MAX as usize {
+                    bail!("OBJ: line {line}: more than 65536 {what}");
+                }
+                let id = self.names.len() as u16;
+                self.names.push(name.to_string());
+                self.ids.insert(name.to_string(), id);
+                id
             }
-        }
-        if let Some(&id) = self.ids.get(name) {
-            self.last = Some((name.to_string(), id));
-            return Ok(id);
-        }
-        if names.len() > u16::MAX as usize {
-            bail!("OBJ: line {line}: more than 65536 {what}");
-        }
-        let id = names.len() as u16;
-        names.push(name.to_string());
-        self.ids.insert(name.to_string(), id);
-        self.last = Some((name.to_string(), id));
+        };
+        self.id = Some(id);
         Ok(id)
     }
 }
 
+/// Lines continued with `\` so far, and the line they started on.
+#[derive(Default)]
+struct Joined {
+    text: Vec<u8>,
+    first_line: usize,
+}
+
+/// Everything one pass over the lines gathers.
+struct Scan {
+    positions: Vec<[f64; 3]>,
+    /// One per position once a `v` line had a colour (white before).
+    colors: Option<Vec<[f32; 3]>>,
+    colored: usize,
+    normals: Vec<[f64; 3]>,
+    /// The position of every face corner (maybe forward, checked at the end).
+    corners: Vec<u32>,
+    /// The normal of every corner (`NONE` without), once one had a normal.
+    corner_normals: Vec<u32>,
+    /// Corners per face.
+    arities: Vec<u32>,
+    /// (first face, group, material) of each run of faces that share them.
+    tags: Vec<(usize, u16, u16)>,
+    groups: Names,
+    materials: Names,
+    /// Corners, and corners with a normal.
+    refs: usize,
+    normal_refs: usize,
+    /// A normal reference that is not an index of a `vn` line.
+    bad_normal: bool,
+    max_normal_ref: u64,
+    /// Positive position indices beyond the count so far, and their line.
+    forward: Vec<(u64, usize)>,
+    /// The first `f` line that is wrong.
+    face_error: Option<(usize, crate::Error)>,
+    /// The first word of a `v` (x y z) or a `vn` line that is not a number.
+    bad_position: Option<(usize, String)>,
+    bad_normal_number: Option<(usize, String)>,
+    last_line: usize,
+}
+
+impl Scan {
+    fn new(len: usize) -> Scan {
+        // Reserved from the byte length (capped), so no count read from the
+        // file sizes them: the bunny's 206 KB hold 2503 `v` lines and 14904
+        // corners, the estimates 5148 and 17160.
+        let cap = 1 << 20;
+        Scan {
+            positions: Vec::with_capacity((len / 40).min(cap)),
+            colors: None,
+            colored: 0,
+            normals: Vec::new(),
+            corners: Vec::with_capacity((len / 12).min(4 * cap)),
+            corner_normals: Vec::new(),
+            arities: Vec::with_capacity((len / 36).min(cap)),
+            tags: Vec::new(),
+            groups: Names::default(),
+            materials: Names::default(),
+            refs: 0,
+            normal_refs: 0,
+            bad_normal: false,
+            max_normal_ref: 0,
+            forward: Vec::new(),
+            face_error: None,
+            bad_position: None,
+            bad_normal_number: None,
+            last_line: 0,
+        }
+    }
+
+    fn run(&mut self, text: &[u8]) -> Result<()> {
+        // Lines as `split('\n')` gives them: a last one after the last `\n`.
+        // The loop body is a dispatch and calls: with the general reader
+        // inlined here, wasmi charged every empty line 286 fuel, now 60
+        // (the bunny's lines 9.5 → 8.0 M with the line kinds out of line too).
+        let mut at = 0;
+        let mut line_no = 0;
+        let mut joined = Joined::default();
+        while at <= text.len() {
+            line_no += 1;
+            if joined.text.is_empty() {
+                if let Some(next) = self.fast_line(text, at, line_no)? {
+                    at = next;
+                    continue;
+                }
+            }
+            at = self.general_line(text, at, line_no, &mut joined)?;
+        }
+        // A `\` on the last line continues nothing: that line is dropped.
+        self.last_line = line_no;
+        Ok(())
+    }
+
+    /// A line through the general reader, joined with the next ones while it
+    /// ends with `\`; where the next line starts.
+    #[inline(never)]
+    fn general_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> Result<usize> {
+        let end = line_end(text, at);
+        let mut raw = &text[at..end];
+        if let [head @ .., b'\r'] = raw {
+            raw = head;
+        }
+        // `\` at the end of a line continues it on the next one.
+        if let [head @ .., b'\\'] = raw {
+            if joined.text.is_empty() {
+                joined.first_line = line_no;
+            }
+            joined.text.extend_from_slice(head);
+            joined.text.push(b' ');
+        } else if joined.text.is_empty() {
+            self.line(raw, line_no)?;
+        } else {
+            joined.text.extend_from_slice(raw);
+            let logical = std::mem::take(&mut joined.text);
+            self.line(&logical, joined.first_line)?;
+            joined.text = logical;
+            joined.text.clear();
+        }
+        Ok(end + 1)
+    }
+
+    /// The common lines read straight from the bytes: `v x y z`, `vn x y z`,
+    /// `f` with plain references, comments and empty lines. `Ok(None)` leaves
+    /// the line to the general reader [`Scan::line`] (nothing of it is
+    /// recorded before it is known to be plain): other keywords, a `\`, a
+    /// comment after values, anything wrong. `Some`: where the next line starts.
+    #[inline(always)]
+    fn fast_line(&mut self, s: &[u8], at: usize, line_no: usize) -> Result<Option<usize>> {
+        let i = skip_blanks(s, at);
+        Ok(match (s.get(i), s.get(i + 1)) {
+            (Some(b'v'), Some(b' ' | b'\t')) => self.fast_vertex(s, i + 2),
+            (Some(b'f'), Some(b' ' | b'\t')) => match self.plain_face(s, i + 2, line_no)? {
+                Some(next) => Some(next),
+                None => self.fast_face(s, i + 2, line_no)?,
+            },
+            (Some(b'v'), Some(b'n')) => self.fast_normal(s, i + 2),
+            (Some(b'#'), _) => comment(s, i),
+            _ => line_break(s, i),
+        })
+    }
+
+    #[inline(never)]
+    fn fast_vertex(&mut self, s: &[u8], i: usize) -> Option<usize> {
+        let (p, next) = fast_values(s, i)?;
+        self.positions.push(p);
+        if let Some(colors) = &mut self.colors {
+            colors.push([1.0; 3]);
+        }
+        Some(next)
+    }
+
+    #[inline(never)]
+    fn fast_normal(&mut self, s: &[u8], i: usize) -> Option<usize> {
+        if !matches!(s.get(i), Some(b' ' | b'\t')) {
+            return None;
+        }
+        let (n, next) = fast_values(s, i + 1)?;
+        self.normals.push(n);
+        Some(next)
+    }
+
+    /// An `f` line of position indices only (`f 1 2 3`), already read and
+    /// distinct: [`Scan::fast_face`] without its `/` cases, whose code in
+    /// the loop body wasmi charges every corner for (4968 `f 1 2 3` lines:
+    /// 5.3 → 3.3 M fuel; bunny parse 9.5 → 7.4 M).
+    #[inline(never)]
+    fn plain_face(&mut self, s: &[u8], mut i: usize, line_no: usize) -> Result<Option<usize>> {
+        let start = self.corners.len();
+        let count = self.positions.len() as u64;
+        let next = loop {
+            i = skip_blanks(s, i);
+            if let Some(next) = line_break(s, i) {
+                break Some(next);
+            }
+            let Some((v, j)) = fast_int(s, i) else {
+                break None;
+            };
+            i = j;
+            if !matches!(s.get(i), None | Some(b' ' | b'\t' | b'\r' | b'\n')) {
+                break None;
+            }
+            match index(v, count as usize) {
+                Ok(v) if v < count => self.corners.push(v as u32),
+                _ => break None,
+            }
+        };
+        let c = &self.corners[start..];
+        let plain = c.len() >= 3 && c[0] != c[c.len() - 1] && c.windows(2).all(|w| w[0] != w[1]);
+        let Some(next) = next.filter(|_| plain) else {
+            self.corners.truncate(start);
+            return Ok(None);
+        };
+        let n = c.len();
+        if !self.corner_normals.is_empty() {
+            self.corner_normals.resize(start + n, NONE);
+        }
+        self.commit_face(n, line_no)?;
+        Ok(Some(next))
+    }
+
+    /// An `f` line of plain `v`, `v/vt`, `v//vn` or `v/vt/vn` references to
+    /// positions and normals already read, written straight to `corners`
+    /// (and taken back on anything else: a forward or wrong index, a
+    /// repeated corner, which the general reader handles).
+    #[inline(never)]
+    fn fast_face(&mut self, s: &[u8], mut i: usize, line_no: usize) -> Result<Option<usize>> {
+        let start = self.corners.len();
+        let count = self.positions.len();
+        let normals = self.normals.len();
+        let was_tracking = !self.corner_normals.is_empty();
+        let mut tracking = was_tracking;
+        let mut with_normals = 0;
+        let mut max_normal_ref = self.max_normal_ref;
+        let next = loop {
+            i = skip_blanks(s, i);
+            if let Some(next) = line_break(s, i) {
+                break Some(next);
+            }
+            let Some((v, j)) = fast_int(s, i) else {
+                break None;
+            };
+            i = j;
+            let mut n = NONE;
+            if s.get(i) == Some(&b'/') {
+                i += 1;
+                if let Some((_, j)) = fast_int(s, i) {
+                    i = j; // texture coordinates are not used
+                }
+                if s.get(i) == Some(&b'/') {
+                    i += 1;
+                    if let Some((x, j)) = fast_int(s, i) {
+                        i = j;
+                        match index(x, normals) {
+                            Ok(x) if x < normals as u64 => {
+                                max_normal_ref = max_normal_ref.max(x + 1);
+                                n = x as u32;
+                            }
+                            _ => break None,
+                        }
+                    }
+                }
+            }
+            if !matches!(s.get(i), None | Some(b' ' | b'\t' | b'\r' | b'\n')) {
+                break None;
+            }
+            match index(v, count) {
+                Ok(v) if v < count as u64 => self.corners.push(v as u32),
+                _ => break None,
+            }
+            if n != NONE {
+                with_normals += 1;
+                if !tracking {
+                    self.corner_normals.resize(self.corners.len() - 1, NONE);
+                    tracking = true;
+                }
+            }
+            if tracking {
+                self.corner_normals.push(n);
+            }
+        };
+        let c = &self.corners[start..];
+        let plain = c.len() >= 3 && c[0] != c[c.len() - 1] && c.windows(2).all(|w| w[0] != w[1]);
+        let Some(next) = next.filter(|_| plain) else {
+            self.corners.truncate(start);
+            self.corner_normals
+                .truncate(if was_tracking { start } else { 0 });
+            return Ok(None);
+        };
+        self.max_normal_ref = max_normal_ref;
+        self.normal_refs += with_normals;
+        self.commit_face(c.len(), line_no)?;
+        Ok(Some(next))
+    }
+
+    fn line(&mut self, line: &[u8], line_no: usize) -> Result<()> {
+        let mut words = Words { s: line, i: 0 };
+        let Some(keyword) = words.next() else {
+            return Ok(());
+        };
+        match keyword {
+            b"v" => self.vertex(words, line_no),
+            b"vn" => self.normal(words, line_no),
+            b"f" | b"fo" => self.face(words, line_no),
+            b"g" | b"o" => {
+                self.groups.set(name(line, words.i));
+                Ok(())
+            }
+            b"usemtl" => {
+                self.materials.set(name(line, words.i));
+                Ok(())
+            }
+            // vt, l, p, s, mtllib, curves, `t crease` tags, ...: not needed.
+            _ => Ok(()),
+        }
+    }
+
+    fn vertex(&mut self, words: Words, line_no: usize) -> Result<()> {
+        let mut vals: [&[u8]; 6] = [&[]; 6];
+        let mut n = 0;
+        for w in words {
+            if n < 6 {
+                vals[n] = w;
+            }
+            n += 1;
+        }
+        if !matches!(n, 3 | 4 | 6) {
+            bail!("OBJ: line {line_no}: `v` takes x y z, with w or r g b, not {n} values");
+        }
+        let mut p = [0.0; 3];
+        for (c, w) in p.iter_mut().zip(&vals) {
+            *c = match number(w) {
+                Some(x) => x,
+                None => {
+                    if self.bad_position.is_none() {
+                        self.bad_position = Some((line_no, lossy(w)));
+                    }
+                    f64::NAN
+                }
+            };
+        }
+        self.positions.push(p);
+        if n == 6 {
+            let mut rgb = [0.0; 3];
+            for (c, w) in rgb.iter_mut().zip(&vals[3..]) {
+                match number(w) {
+                    Some(x) => *c = channel(x),
+                    None => bail!("OBJ: line {line_no}: `{}` is not a number", lossy(w)),
+                }
+            }
+            let before = self.positions.len() - 1;
+            self.colors
+                .get_or_insert_with(|| vec![[1.0; 3]; before])
+                .push(rgb);
+            self.colored += 1;
+        } else if let Some(colors) = &mut self.colors {
+            colors.push([1.0; 3]);
+        }
+        Ok(())
+    }
+
+    fn normal(&mut self, mut words: Words, line_no: usize) -> Result<()> {
+        let mut n = [0.0; 3];
+        for c in &mut n {
+            let Some(w) = words.next() else {
+                bail!("OBJ: line {line_no}: `vn` takes x y z");
+            };
+            *c = match number(w) {
+                Some(x) => x,
+                None => {
+                    if self.bad_normal_number.is_none() {
+                        self.bad_normal_number = Some((line_no, lossy(w)));
+                    }
+                    f64::NAN
+                }
+            };
+        }
+        self.normals.push(n);
+        Ok(())
+    }
+
+    fn face(&mut self, words: Words, line_no: usize) -> Result<()> {
+        // (position, normal or u64::MAX) of each corner.
+        let mut refs: SmallVec<[(u64, u64); 8]> = SmallVec::new();
+        for w in words {
+            match self.corner(w, line_no) {
+                Ok(r) => refs.push(r),
+                Err(e) => {
+                    // Reported at the end unless an earlier line is also wrong.
+                    self.face_error.get_or_insert((line_no, e));
+                    return Ok(());
+                }
+            }
+        }
+        self.add_face(&mut refs, line_no)
+    }
+
+    /// A face's corners, once they are all valid references.
+    fn add_face(&mut self, refs: &mut SmallVec<[(u64, u64); 8]>, line_no: usize) -> Result<()> {
+        if refs.windows(2).any(|w| w[0].0 == w[1].0) {
+            refs.dedup_by_key(|r| r.0);
+        }
+        while refs.len() > 1 && refs.first().map(|r| r.0) == refs.last().map(|r| r.0) {
+            refs.pop();
+        }
+        if refs.len() < 3 {
+            return Ok(()); // a point or a line, not a surface
+        }
+        let with_normals = refs.iter().filter(|r| r.1 != u64::MAX).count();
+        self.normal_refs += with_normals;
+        // Forward references past u32 are out of range: the end says so.
+        self.corners
+            .extend(refs.iter().map(|r| r.0.min(u32::MAX as u64) as u32));
+        if with_normals > 0 || !self.corner_normals.is_empty() {
+            // Kept for every corner from the first one with a normal on.
+            let before = self.corners.len() - refs.len();
+            self.corner_normals.resize(before, NONE);
+            self.corner_normals
+                .extend(refs.iter().map(|r| r.1.min(NONE as u64) as u32));
+        }
+        self.commit_face(refs.len(), line_no)
+    }
+
+    /// Count the face whose `n` corners were just added, with its group
+    /// and material.
+    #[inline]
+    fn commit_face(&mut self, n: usize, line_no: usize) -> Result<()> {
+        self.refs += n;
+        self.arities.push(n as u32);
+        let g = match self.groups.id {
+            Some(id) => id,
+            None => self.groups.resolve("default", "groups", line_no)?,
+        };
+        let m = match self.materials.id {
+            Some(id) => id,
+            None => self.materials.resolve("", "materials", line_no)?,
+        };
+        if self.tags.last().map(|t| (t.1, t.2)) != Some((g, m)) {
+            self.tags.push((self.arities.len() - 1, g, m));
+        }
+        Ok(())
+    }
+
+    /// One corner of a face: `v`, `v/vt`, `v//vn` or `v/vt/vn`; the position
+    /// index (0-based) and the normal's (`u64::MAX` without one; a bad one
+    /// only marks the normals unusable).
+    fn corner(&mut self, w: &[u8], line_no: usize) -> Result<(u64, u64)> {
+        let mut parts = w.split(|&c| c == b'/');
+        let v = parts.next().unwrap_or(b"");
+        let _vt = parts.next();
+        let vn = parts.next().filter(|s| !s.is_empty());
+        if parts.next().is_some() {
+            bail!(
+                "OBJ: line {line_no}: `{}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)",
+                lossy(w)
+            );
+        }
+        let count = self.positions.len();
+        let v = match resolve(v, count) {
+            Some(Ok(v)) => v,
+            Some(Err(why)) => bail!("OBJ: line {line_no}: vertex index `{}`: {why}", lossy(v)),
+            None => bail!(
+                "OBJ: line {line_no}: `{}` is not a vertex reference",
+                lossy(w)
+            ),
+        };
+        if v >= count as u64 {
+            self.forward.push((v, line_no));
+        }
+        let n = match vn.map(|n| resolve(n, self.normals.len())) {
+            None => u64::MAX,
+            Some(Some(Ok(n))) => {
+                self.max_normal_ref = self.max_normal_ref.max(n + 1);
+                n
+            }
+            Some(_) => {
+                self.bad_normal = true;
+                u64::MAX
+            }
+        };
+        Ok((v, n))
+    }
+
+    fn finish(mut self) -> Result<Mesh> {
+        let count = self.positions.len();
+        let out_of_range = self
+            .forward
+            .iter()
+            .find(|(v, _)| *v >= count as u64)
+            .map(|&(v, line)| {
+                let msg = format!(
+                    "OBJ: line {line}: vertex index {} is out of range: the file has {count} vertices",
+                    v + 1
+                );
+                (line, crate::Error::new(msg))
+            });
+        let first = match (self.face_error.take(), out_of_range) {
+            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+            (a, b) => a.or(b),
+        };
+        if let Some((_, e)) = first {
+            return Err(e);
+        }
+        if count > u32::MAX as usize {
+            bail!("OBJ: line {}: more than 2^32 vertices", self.last_line);
+        }
+        let bad_normal = self.bad_normal || self.max_normal_ref > self.normals.len() as u64;
+        // Normals missing on some corners or out of range somewhere: none
+        // are used (the renderer computes its own), and a `vn` line that is
+        // not numbers is then no error either.
+        let partial_normals = self.normal_refs > 0 && (self.normal_refs < self.refs || bad_normal);
+        let use_normals = !partial_normals;
+
+        if self.arities.is_empty() {
+            // No faces: the vertices are a point set (or nothing).
+            if let Some((line, w)) = self.bad_position {
+                bail!("OBJ: line {line}: `{w}` is not a number");
+            }
+            let b = MeshBuilder {
+                positions: self.positions,
+                ..Default::default()
+            };
+            return Ok(b.finish());
+        }
+        let bad_number = match (
+            self.bad_position.take(),
+            self.bad_normal_number.take().filter(|_| use_normals),
+        ) {
+            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+            (a, b) => a.or(b),
+        };
+        if let Some((line, w)) = bad_number {
+            bail!("OBJ: line {line}: `{w}` is not a number");
+        }
+
+        // Every corner has a normal, or none has.
+        let with_normals = use_normals && self.normal_refs > 0;
+        let named_groups = self.groups.named;
+        let any_material = self.materials.named;
+        let mut m = Build {
+            b: MeshBuilder::default(),
+            vertex: vec![NONE; count],
+            first_normal: vec![NONE; if with_normals { count } else { 0 }],
+            pairs: HashMap::default(),
+            vertex_normals: Vec::new(),
+            colors: Vec::new(),
+            with_normals,
+        };
+        m.b.positions.reserve(count);
+        m.b.indices
+            .reserve(self.refs.saturating_sub(2 * self.arities.len()));
+        // Triangles of finite positions without normals, the common case,
+        // take the short way; the rest is out of line (wasmi charges each
+        // iteration for the whole loop body: bunny 3.7 → 0.9 M fuel).
+        let simple = !with_normals
+            && self
+                .positions
+                .iter()
+                .all(|p| p.iter().all(|c| c.is_finite()));
+        let mut at = 0;
+        let (mut tag, mut group, mut material) = (0, 0, 0);
+        for (f, &n) in self.arities.iter().enumerate() {
+            while let Some(&(first, g, m)) = self.tags.get(tag) {
+                if first > f {
+                    break;
+                }
+                (group, material) = (g, m);
+                tag += 1;
+            }
+            let group = named_groups.then_some(group);
+            let material = any_material.then_some(material);
+            let end = at + n as usize;
+            match self.corners.get(at..end) {
+                Some(&[p0, p1, p2]) if simple => {
+                    let t = [
+                        m.vertex(&self, p0),
+                        m.vertex(&self, p1),
+                        m.vertex(&self, p2),
+                    ];
+                    m.b.indices.push(t);
+                    if let Some(g) = group {
+                        m.b.face_groups.push(g);
+                    }
+                    if let Some(mat) = material {
+                        m.b.face_materials.push(mat);
+                    }
+                }
+                _ => m.face(&self, at..end, group, material),
+            }
+            at = end;
+        }
+        let mut b = m.b;
+        if with_normals {
+            b.normals = unit_normals(&m.vertex_normals).unwrap_or_default();
+        }
+        if self.colored > 0 {
+            b.vertex_colors = m.colors;
+        }
+        if named_groups {
+            b.group_names = self.groups.names;
+        }
+        if any_material {
+            b.material_names = self.materials.names;
+        }
+        Ok(b.finish())
+    }
+}
+
+/// The mesh being built from the faces, and the vertex of each
+/// (position, normal) pair.
+struct Build {
+    b: MeshBuilder,
+    /// The vertex of each position: the one with its first normal.
+    vertex: Vec<u32>,
+    first_normal: Vec<u32>,
+    /// (position, normal) pairs that are not a position's first.
+    pairs: HashMap<(u32, u32), u32, BuildHasherDefault<PairHasher>>,
+    vertex_normals: Vec<[f64; 3]>,
+    colors: Vec<[f32; 3]>,
+    with_normals: bool,
+}
+
+impl Build {
+    /// The vertex of position `p` (no normals).
+    #[inline(always)]
+    fn vertex(&mut self, scan: &Scan, p: u32) -> u32 {
+        match self.vertex[p as usize] {
+            NONE => self.new_vertex(scan, p, NONE),
+            v => v,
+        }
+    }
+
+    #[inline(never)]
+    fn new_vertex(&mut self, scan: &Scan, p: u32, normal: u32) -> u32 {
+        let next = self.b.positions.len() as u32;
+        if self.vertex[p as usize] == NONE {
+            self.vertex[p as usize] = next;
+            if self.with_normals {
+                self.first_normal[p as usize] = normal;
+            }
+        }
+        self.b.positions.push(scan.positions[p as usize]);
+        if let Some(c) = &scan.colors {
+            self.colors.push(c[p as usize]);
+        }
+        if self.with_normals {
+            self.vertex_normals.push(scan.normals[normal as usize]);
+        }
+        next
+    }
+
+    /// Any face: its vertices, then ear clipped by `push_polygon` (which
+    /// also drops faces with non-finite positions).
+    #[inline(never)]
+    fn face(
+        &mut self,
+        scan: &Scan,
+        corners: std::ops::Range<usize>,
+        group: Option<u16>,
+        material: Option<u16>,
+    ) {
+        let mut poly: SmallVec<[u32; 8]> = SmallVec::new();
+        for k in corners {
+            let p = scan.corners[k];
+            let normal = if self.with_normals {
+                scan.corner_normals[k]
+            } else {
+                NONE
+            };
+            let known = self.vertex[p as usize];
+            let id = if known == NONE {
+                self.new_vertex(scan, p, normal)
+            } else if !self.with_normals || self.first_normal[p as usize] == normal {
+                known
+            } else {
+                let next = self.b.positions.len() as u32;
+                let id = *self.pairs.entry((p, normal)).or_insert(next);
+                if id == next {
+                    self.new_vertex(scan, p, normal);
+                }
+                id
+            };
+            poly.push(id);
+        }
+        push_polygon(&mut self.b, &poly, None, group, material);
+    }
+}
+
+/// A multiplicative hash of (position, normal) pairs: with SipHash the
+/// brain_skull's vertices cost 14.2 M fuel, with this 6.3 M. The map is
+/// only looked up, never iterated, so the order stays deterministic.
+#[derive(Default)]
+struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u32(b as u32);
+        }
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.0 = (self.0.rotate_left(5) ^ x as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+/// A comment line from `i`: where the next line starts, unless a `\`
+/// continues it on the next line.
+#[inline(never)]
+fn comment(s: &[u8], i: usize) -> Option<usize> {
+    let end = line_end(s, i);
+    let line = &s[i..end];
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    (!line.ends_with(b"\\")).then_some(end + 1)
+}
+
+/// The end of the line starting at `from`: the next `\n`, or the end.
+fn line_end(s: &[u8], from: usize) -> usize {
+    match s
+        .get(from..)
+        .and_then(|r| r.iter().position(|&c| c == b'\n'))
+    {
+        Some(k) => from + k,
+        None => s.len(),
+    }
+}
+
+/// The words of a line, split at ASCII whitespace, up to a word that
+/// starts with `#` (a comment; `1.#IND` is a number).
+struct Words<'a> {
+    s: &'a [u8],
+    i: usize,
+}
+
+impl<'a> Iterator for Words<'a> {
+    type Item = &'a [u8];
+
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let s = self.s;
+        let mut i = self.i;
+        while i < s.len() && s[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        if i == s.len() || s[i] == b'#' {
+            self.i = s.len();
+            return None;
+        }
+        let start = i;
+        while i < s.len() && !s[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        self.i = i;
+        Some(&s[start..i])
+    }
+}
+
+/// The name after a `g`, `o` or `usemtl` keyword that ends at `from`, up to
+/// a comment, trimmed; `None` when it is empty.
+fn name(line: &[u8], from: usize) -> Option<String> {
+    let rest = &line[from..];
+    let cut = rest
+        .iter()
+        .enumerate()
+        .find(|&(i, &c)| c == b'#' && (i == 0 || rest[i - 1].is_ascii_whitespace()))
+        .map_or(rest.len(), |(i, _)| i);
+    let name = String::from_utf8_lossy(&rest[..cut]);
+    let name = name.trim();
+    (!name.is_empty()).then(|| name.to_string())
+}
+
+/// A word for a message: control characters (a vertical tab, ...) escaped.
+fn lossy(w: &[u8]) -> String {
+    let mut out = String::new();
+    for c in String::from_utf8_lossy(w).chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Resolve a 1-based or negative (relative) OBJ index against `count`
+/// elements seen so far. Positive indices may point forward; the caller
+/// checks them against the final count. `None`: not an integer.
+fn resolve(tok: &[u8], count: usize) -> Option<Result<u64, &'static str>> {
+    integer(tok).map(|i| index(i, count))
+}
+
+fn index(i: i64, count: usize) -> Result<u64, &'static str> {
+    match i {
+        0 => Err("0 is not an OBJ index (they start at 1)"),
+        i if i > 0 => Ok(i as u64 - 1),
+        i if i.unsigned_abs() <= count as u64 => Ok(count as u64 - i.unsigned_abs()),
+        _ => Err("the relative index reaches before the first element"),
+    }
+}
+
+/// Spaces and tabs from `i` on: where the next word (or the line's end) is.
+#[inline]
+fn skip_blanks(s: &[u8], mut i: usize) -> usize {
+    while let Some(b' ' | b'\t') = s.get(i) {
+        i += 1;
+    }
+    i
+}
+
+/// Where the next line starts when the line ends at `i` (`\n`, `\r\n` or
+/// the end of the text).
+#[inline]
+fn line_break(s: &[u8], i: usize) -> Option<usize> {
+    match (s.get(i), s.get(i + 1)) {
+        (None, _) => Some(s.len() + 1),
+        (Some(b'\n'), _) => Some(i + 1),
+        (Some(b'\r'), Some(b'\n')) => Some(i + 2),
+        _ => None,
+    }
+}
+
+/// Exactly three numbers from `i` to the end of the line, and where the
+/// next line starts.
+#[inline]
+fn fast_values(s: &[u8], mut i: usize) -> Option<([f64; 3], usize)> {
+    let mut p = [0.0; 3];
+    for c in &mut p {
+        i = skip_blanks(s, i);
+        let (x, j) = word_number(s, i)?;
+        *c = x;
+        i = j;
+    }
+    Some((p, line_break(s, skip_blanks(s, i))?))
+}
+
+/// The number in the word at `i` and the index after it; `None` when there
+/// is no word, it is not a number or it may be more (a comment, a `\`).
+#[inline]
+fn word_number(s: &[u8], i: usize) -> Option<(f64, usize)> {
+    let (x, j) = scan_number(s, i);
+    let delimited = match s.get(j) {
+        None => true,
+        Some(&c) => c.is_ascii_whitespace(),
+    };
+    if let (Some(x), true) = (x, delimited) {
+        return Some((x, j));
+    }
+    slow_word(s, i, j)
+}
+
+/// [`word_number`] for a word that is not a plain fast-path number.
+#[inline(never)]
+fn slow_word(s: &[u8], i: usize, j: usize) -> Option<(f64, usize)> {
+    let end = s[j..]
+        .iter()
+        .position(|c| c.is_ascii_whitespace())
+        .map_or(s.len(), |k| j + k);
+    let w = &s[i..end];
+    if w.is_empty() || w[0] == b'#' || w.contains(&b'\\') {
+        return None;
+    }
+    number(w).map(|x| (x, end))
+}
+
+/// A small integer (at most 18 digits, an optional `-`) at `i`, and the
+/// index after it; larger ones and a `+` are left to [`integer`].
+#[inline]
+fn fast_int(s: &[u8], mut i: usize) -> Option<(i64, usize)> {
+    let neg = s.get(i) == Some(&b'-');
+    i += neg as usize;
+    let start = i;
+    let mut x: u64 = 0;
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        x = x.wrapping_mul(10).wrapping_add(d as u64);
+        i += 1;
+    }
+    if i == start || i - start > 18 {
+        return None;
+    }
+    Some((if neg { -(x as i64) } else { x as i64 }, i))
+}
+
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// The decimal digits from `i` on appended to `x` (wrapping past u64: the
+/// callers count digits), and the index after them.
+///
+/// Eight bytes at a time while eight are left: which of them are digits
+/// and their value by SWAR arithmetic on one u64 (bunny parse 8.6 → 7.4 M
+/// fuel, brain_skull 29.1 → 26.6 M; for face indices, mostly 1 to 4 digits,
+/// the byte loop of [`fast_int`] is cheaper: 6.3 against 7.8 M on 4968
+/// `f 1 2 3` lines).
+#[inline]
+fn digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
+    while let Some(w) = s.get(i..i + 8) {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(w);
+        let d = u64::from_le_bytes(word) ^ 0x3030_3030_3030_3030;
+        // Bit 7 of a byte set when it is not 0..=9 (the digits now), with no
+        // carry between bytes.
+        let other = ((d & 0x7F7F_7F7F_7F7F_7F7F).wrapping_add(0x7676_7676_7676_7676) | d)
+            & 0x8080_8080_8080_8080;
+        let n = (other.trailing_zeros() / 8) as usize;
+        if n == 0 {
+            return (x, i);
+        }
+        // The n digits at the top, the first most significant; zeros below.
+        let v = d << (8 * (8 - n));
+        let v = ((v & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561)) >> 8;
+        let v = ((v & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601)) >> 16;
+        let v = ((v & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001)) >> 32;
+        x = x.wrapping_mul(POW10_U64[n]).wrapping_add(v);
+        i += n;
+        if n < 8 {
+            return (x, i);
+        }
+    }
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        x = x.wrapping_mul(10).wrapping_add(d as u64);
+        i += 1;
+    }
+    (x, i)
+}
+
+/// An `i64` as `str::parse` reads it: an optional sign and decimal digits.
+fn integer(tok: &[u8]) -> Option<i64> {
+    let (neg, digits) = match tok {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, tok),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    // Accumulated negative, so i64::MIN fits.
+    let mut x: i64 = 0;
+    for &c in digits {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        x = x.checked_mul(10)?.checked_sub(d as i64)?;
+    }
+    if neg {
+        Some(x)
+    } else {
+        x.checked_neg()
+    }
+}
+
+/// Exact powers of ten: every one up to 1e22 is an f64 without rounding.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A number as `str::parse::<f64>` reads it (correctly rounded), also in
+/// MSVC's spellings of non-finite numbers; `None` when it is not one.
+///
+/// The fast path is Clinger's exact case: up to 19
+/// significant digits gathered in a u64; when that is below 2^53 and the
+/// decimal exponent within ±22, both it and the power of ten are exact
+/// f64s and one IEEE multiplication or division rounds correctly.
+/// Everything else goes to the standard library.
+pub(crate) fn number(tok: &[u8]) -> Option<f64> {
+    if let Some(x) = fast_number(tok) {
+        return Some(x);
+    }
+    // Lossy: `1.#IND` followed by bytes that are not UTF-8 is still NaN.
+    msvc_number(&String::from_utf8_lossy(tok)).parse().ok()
+}
+
+fn fast_number(tok: &[u8]) -> Option<f64> {
+    match scan_number(tok, 0) {
+        (Some(x), j) if j == tok.len() => Some(x),
+        _ => None,
+    }
+}
+
+/// Clinger's fast path on the number that starts at `i`: its value when it
+/// is exact that way, and the index where the number's syntax stopped.
+#[inline]
+fn scan_number(s: &[u8], mut i: usize) -> (Option<f64>, usize) {
+    let neg = s.get(i) == Some(&b'-');
+    if neg || s.get(i) == Some(&b'+') {
+        i += 1;
+    }
+    // All digits, leading zeros too: 19 of them always fit in a u64.
+    let start = i;
+    let (mut mantissa, j) = digits(s, i, 0);
+    i = j;
+    let mut count = i - start;
+    let mut exp: i64 = 0;
+    if s.get(i) == Some(&b'.') {
+        let start = i + 1;
+        (mantissa, i) = digits(s, start, mantissa);
+        count += i - start;
+        exp = -((i - start) as i64);
+    }
+    if count == 0 {
+        return (None, i);
+    }
+    if let Some(b'e' | b'E') = s.get(i) {
+        i += 1;
+        let eneg = s.get(i) == Some(&b'-');
+        if eneg || s.get(i) == Some(&b'+') {
+            i += 1;
+        }
+        let start = i;
+        let mut e: i64 = 0;
+        while let Some(&c) = s.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            // Past ±10⁶ the value is 0 or infinite: the slow path says which.
+            e = (e * 10 + d as i64).min(1_000_000);
+            i += 1;
+        }
+        if i == start {
+            return (None, i);
+        }
+        exp += if eneg { -e } else { e };
+    }
+    if count > 19 || mantissa >= 1 << 53 {
+        return (None, i);
+    }
+    let m = mantissa as f64;
+    let x = if mantissa == 0 {
+        0.0
+    } else if (0..=22).contains(&exp) {
+        m * POW10[exp as usize]
+    } else if (-22..0).contains(&exp) {
+        m / POW10[(-exp) as usize]
+    } else {
+        return (None, i);
+    };
+    (Some(if neg { -x } else { x }), i)
+}
+
 /// MSVC's spellings of non-finite numbers (`1.#IND`, `-1.#INF`, `1.#QNAN`).
-fn msvc_number(tok: &str) -> Cow<'_, str> {
+fn msvc_number(tok: &str) -> &str {
     if !tok.contains('#') {
-        return Cow::Borrowed(tok);
+        return tok;
     }
     let upper = tok.to_ascii_uppercase();
     if upper.contains("#INF") {
-        Cow::Borrowed(if tok.starts_with('-') { "-inf" } else { "inf" })
+        if tok.starts_with('-') {
+            "-inf"
+        } else {
+            "inf"
+        }
     } else if upper.contains("#IND")
         || upper.contains("#QNAN")
         || upper.contains("#SNAN")
         || upper.contains("#NAN")
     {
-        Cow::Borrowed("NaN")
+        "NaN"
     } else {
-        Cow::Borrowed(tok)
+        tok
     }
 }
-
-/// Resolve a 1-based or negative (relative) OBJ index against `count`
-/// elements seen so far. Positive indices may point forward; the caller
-/// checks them against the final count.
-fn resolve(tok: &str, count: usize) -> Option<Result<u64, &'static str>> {
-    let i: i64 = tok.parse().ok()?;
-    Some(match i {
-        0 => Err("0 is not an OBJ index (they start at 1)"),
-        i if i > 0 => Ok(i as u64 - 1),
-        i if (-i) as u64 <= count as u64 => Ok(count as u64 - (-i) as u64),
-        _ => Err("the relative index reaches before the first element"),
-    })
-}
-
-/// The references of an `f` line: position index (0-based, maybe forward:
-/// recorded in `forward`) and, if written, the normal index (`None` inside
-/// when it is not a valid one).
-#[allow(clippy::type_complexity)]
-fn face_refs<'a>(
-    words: impl Iterator<Item = &'a str>,
-    line_no: usize,
-    vertices: usize,
-    normals: usize,
-    forward: &mut Vec<(u64, usize)>,
-) -> Result<SmallVec<[(u64, Option<Option<u64>>); 8]>> {
-    let mut refs = SmallVec::new();
-    for w in words {
-        let mut parts = w.split('/');
-        let v = parts.next().unwrap_or("");
-        let _vt = parts.next();
-        let vn = parts.next().filter(|s| !s.is_empty());
-        if parts.next().is_some() {
-            bail!(
-                "OBJ: line {line_no}: `{w}` is not a vertex reference (v, v/vt, v//vn or v/vt/vn)"
-            );
-        }
-        let v = match resolve(v, vertices) {
-            Some(Ok(v)) => v,
-            Some(Err(why)) => bail!("OBJ: line {line_no}: vertex index `{v}`: {why}"),
-            None => bail!("OBJ: line {line_no}: `{w}` is not a vertex reference"),
-        };
-        if v >= vertices as u64 {
-            forward.push((v, line_no));
-        }
-        let vn = vn.map(|n| match resolve(n, normals) {
-            Some(Ok(n)) => Some(n),
-            _ => None,
-        });
-        refs.push((v, vn));
-    }
-    Ok(refs)
-}
-
-fn prescan(text: &str, opts: Options) -> Result<Prescan> {
-    let mut p = Prescan::default();
-    p.text.reserve(text.len());
-    let (mut normals_seen, mut group, mut material) = (0usize, None::<String>, None::<String>);
-    let (mut groups, mut materials) = (Names::default(), Names::default());
-    // Positive position/normal indices beyond the count so far: checked at the end.
-    let mut forward: Vec<(u64, usize)> = Vec::new();
-    let mut max_normal_ref = 0u64;
-    let mut face_error: Option<(usize, crate::Error)> = None;
-    let mut joined = String::new();
-    let mut first_line = 0usize;
-    for (k, raw) in text.split('\n').enumerate() {
-        let raw = raw.strip_suffix('\r').unwrap_or(raw);
-        // `\` at the end of a line continues it on the next one.
-        if let Some(head) = raw.strip_suffix('\\') {
-            if joined.is_empty() {
-                first_line = k + 1;
-            }
-            joined.push_str(head);
-            joined.push(' ');
-            continue;
-        }
-        let (line_no, logical): (usize, Cow<str>) = if joined.is_empty() {
-            (k + 1, Cow::Borrowed(raw))
-        } else {
-            joined.push_str(raw);
-            (first_line, Cow::Owned(std::mem::take(&mut joined)))
-        };
-        let line: &str = &logical;
-        // A `#` at the start of a word starts a comment (`1.#IND` is a
-        // number). Bytes, not chars: `#` and the separators are ASCII, and
-        // decoding every char cost more than the rest of the line's work.
-        let bytes = line.as_bytes();
-        let cut = bytes
-            .iter()
-            .enumerate()
-            .find(|&(i, &c)| c == b'#' && (i == 0 || bytes[i - 1].is_ascii_whitespace()))
-            .map_or(line.len(), |(i, _)| i);
-        let line = &line[..cut];
-        let mut words = line.split_ascii_whitespace();
-        let keyword = words.next().unwrap_or("");
-        match keyword {
-            "v" => {
-                let vals: SmallVec<[&str; 8]> = words.collect();
-                let (xyz, rgb) = match vals.len() {
-                    3 | 4 => (&vals[..3], None),
-                    6 => (&vals[..3], Some(&vals[3..6])),
-                    n => bail!(
-                        "OBJ: line {line_no}: `v` takes x y z, with w or r g b, not {n} values"
-                    ),
-                };
-                p.vertices += 1;
-                p.lines.push(line_no as u32);
-                p.text.push('v');
-                for x in xyz {
-                    p.text.push(' ');
-                    p.text.push_str(&msvc_number(x));
-                }
-                if let Some(rgb) = rgb {
-                    for c in rgb {
-                        if msvc_number(c).parse::<f64>().is_err() {
-                            bail!("OBJ: line {line_no}: `{c}` is not a number");
-                        }
-                        p.text.push(' ');
-                        p.text.push_str(&msvc_number(c));
-                    }
-                    p.colored += 1;
-                } else if opts.fill_colors {
-                    p.text.push_str(" 1 1 1");
-                }
-                p.text.push('\n');
-            }
-            "vn" => {
-                normals_seen += 1;
-                if opts.use_normals {
-                    let vals: SmallVec<[&str; 4]> = words.take(3).collect();
-                    if vals.len() < 3 {
-                        bail!("OBJ: line {line_no}: `vn` takes x y z");
-                    }
-                    p.lines.push(line_no as u32);
-                    let _ = writeln!(
-                        p.text,
-                        "vn {} {} {}",
-                        msvc_number(vals[0]),
-                        msvc_number(vals[1]),
-                        msvc_number(vals[2])
-                    );
-                }
-            }
-            "f" | "fo" => {
-                let refs = match face_refs(words, line_no, p.vertices, normals_seen, &mut forward) {
-                    Ok(refs) => refs,
-                    Err(e) => {
-                        // Reported at the end unless an earlier line is also wrong.
-                        face_error.get_or_insert((line_no, e));
-                        continue;
-                    }
-                };
-                let mut refs: SmallVec<[(u64, Option<u64>); 8]> = refs
-                    .into_iter()
-                    .map(|(v, vn)| match vn {
-                        Some(Some(n)) => {
-                            max_normal_ref = max_normal_ref.max(n + 1);
-                            (v, Some(n))
-                        }
-                        Some(None) => {
-                            p.bad_normal = true;
-                            (v, None)
-                        }
-                        None => (v, None),
-                    })
-                    .collect();
-                refs.dedup_by_key(|r| r.0);
-                while refs.len() > 1 && refs.first().map(|r| r.0) == refs.last().map(|r| r.0) {
-                    refs.pop();
-                }
-                if refs.len() < 3 {
-                    continue; // a point or a line, not a surface
-                }
-                p.refs += refs.len();
-                p.normal_refs += refs.iter().filter(|r| r.1.is_some()).count();
-                p.lines.push(line_no as u32);
-                p.text.push('f');
-                for (v, vn) in &refs {
-                    p.text.push(' ');
-                    push_index(&mut p.text, v + 1);
-                    if let (Some(n), true) = (vn, opts.use_normals) {
-                        p.text.push_str("//");
-                        push_index(&mut p.text, n + 1);
-                    }
-                }
-                p.text.push('\n');
-                let g = match &group {
-                    Some(name) => {
-                        p.named_groups = true;
-                        groups.id(name, &mut p.group_names, "groups", line_no)?
-                    }
-                    None => groups.id("default", &mut p.group_names, "groups", line_no)?,
-                };
-                p.face_groups.push(g);
-                let m = match &material {
-                    Some(name) => {
-                        p.any_material = true;
-                        materials.id(name, &mut p.material_names, "materials", line_no)?
-                    }
-                    None => materials.id("", &mut p.material_names, "materials", line_no)?,
-                };
-                p.face_materials.push(m);
-                p.faces += 1;
-            }
-            "g" | "o" => {
-                let name = line.trim_start()[1..].trim();
-                group = (!name.is_empty()).then(|| name.to_string());
-            }
-            "usemtl" => {
-                let name = line.trim_start()["usemtl".len()..].trim();
-                material = (!name.is_empty()).then(|| name.to_string());
-            }
-            // vt, l, p, s, mtllib, curves, `t crease` tags, ...: not needed.
-            _ => {}
-        }
-    }
-    let out_of_range = forward
-        .iter()
-        .find(|(v, _)| *v >= p.vertices as u64)
-        .map(|&(v, line)| {
-            let msg = format!(
-                "OBJ: line {line}: vertex index {} is out of range: the file has {} vertices",
-                v + 1,
-                p.vertices
-            );
-            (line, crate::Error::new(msg))
-        });
-    let first = match (face_error, out_of_range) {
-        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
-        (a, b) => a.or(b),
-    };
-    if let Some((_, e)) = first {
-        return Err(e);
-    }
-    if max_normal_ref > normals_seen as u64 {
-        p.bad_normal = true;
-    }
-    if p.vertices > u32::MAX as usize {
-        bail!(
-            "OBJ: line {}: more than 2^32 vertices",
-            text.lines().count()
-        );
-    }
-    Ok(p)
-}
-
-impl Prescan {
-    /// Parse the canonical `v` lines (a point set has no faces for tobj).
-    fn vertex_positions(&self) -> Result<Vec<[f64; 3]>> {
-        let mut out = Vec::with_capacity(self.vertices);
-        for (text, &line) in self.text.lines().zip(&self.lines) {
-            if let Some(rest) = text.strip_prefix("v ") {
-                let mut p = [0.0; 3];
-                for (c, w) in p.iter_mut().zip(rest.split(' ')) {
-                    match w.parse() {
-                        Ok(x) => *c = x,
-                        Err(_) => bail!("OBJ: line {line}: `{w}` is not a number"),
-                    }
-                }
-                out.push(p);
-            }
-        }
-        Ok(out)
-    }
-
-    /// tobj reports bad numbers without a line: find the first one.
-    fn locate(&self, e: tobj::LoadError) -> crate::Error {
-        for (text, &line) in self.text.lines().zip(&self.lines) {
-            if text.starts_with('f') {
-                continue;
-            }
-            if let Some(w) = text.split(' ').skip(1).find(|w| w.parse::<f64>().is_err()) {
-                return crate::Error::new(format!("OBJ: line {line}: `{w}` is not a number"));
-            }
-        }
-        crate::Error::new(format!(
-            "OBJ: line {}: {e}",
-            self.lines.last().copied().unwrap_or(1)
-        ))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const SQUARE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+
+    /// `number` must read what `str::parse::<f64>` reads, bit for bit, and
+    /// refuse what it refuses (MSVC's `1.#IND` aside).
+    fn check_number(tok: &str) {
+        let want = tok.parse::<f64>().ok();
+        let got = number(tok.as_bytes());
+        assert_eq!(
+            got.map(f64::to_bits),
+            want.map(f64::to_bits),
+            "{tok:?}: {got:?} against {want:?}"
+        );
+        // In a line too, where the word ends at a space or a line break.
+        for tail in [" ", "\n", "\r\n", ""] {
+            let s = format!("{tok}{tail}");
+            let got = word_number(s.as_bytes(), 0).map(|(x, _)| x.to_bits());
+            assert_eq!(got, want.map(f64::to_bits), "{s:?}");
+        }
+    }
+
+    #[test]
+    fn numbers_are_read_as_the_standard_library_reads_them() {
+        for tok in [
+            "0",
+            "-0",
+            "+0",
+            "0.0",
+            "-0.0",
+            ".5",
+            "5.",
+            "-.5",
+            "+.5e+2",
+            "1e5",
+            "1E5",
+            "1.e5",
+            "1e",
+            "1e+",
+            "e5",
+            ".",
+            "-",
+            "+",
+            "",
+            "1e308",
+            "1e309",
+            "-1e309",
+            "2e-308",
+            "4.9e-324",
+            "5e-324",
+            "2e-324",
+            "2.2250738585072014e-308",
+            "1.7976931348623157e308",
+            "9007199254740992",
+            "9007199254740993",
+            "9007199254740993.0",
+            "123456789012345678",
+            "1234567890123456789",
+            "12345678901234567890",
+            "0.1",
+            "0.2",
+            "0.3",
+            "1e22",
+            "1e23",
+            "1e-22",
+            "1e-23",
+            "3.4101800e-003",
+            "-8.1719160e-002",
+            "00000000000000000000001",
+            "0.000000000000000000000000000001",
+            "inf",
+            "-inf",
+            "+inf",
+            "infinity",
+            "INF",
+            "nan",
+            "NaN",
+            "-nan",
+            "1_000",
+            "0x10",
+            "1,5",
+            "1.5.5",
+            "--1",
+            "1e1000000000",
+            "1e-99999999",
+            "3.1+e2",
+            "0.5a",
+            "1e+5",
+            "1e-5",
+            "1.0000000000000000000000000001",
+        ] {
+            check_number(tok);
+        }
+        // Every digit count, point position and exponent: generated.
+        let mut seed = 0x0b1e_c7u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for _ in 0..200_000 {
+            let r = next();
+            let ndigits = 1 + (r % 24) as usize;
+            let mut t = String::new();
+            match (r >> 8) % 4 {
+                0 => t.push('-'),
+                1 => t.push('+'),
+                _ => {}
+            }
+            let point = ((r >> 12) % (ndigits as u64 + 2)) as usize;
+            let zeros = ((r >> 20) % 4) as usize;
+            for _ in 0..zeros {
+                t.push('0');
+            }
+            for k in 0..ndigits {
+                if k == point {
+                    t.push('.');
+                }
+                t.push((b'0' + (next() % 10) as u8) as char);
+            }
+            if (r >> 24) % 3 > 0 {
+                t.push(if (r >> 26) % 2 == 0 { 'e' } else { 'E' });
+                match (r >> 27) % 3 {
+                    0 => t.push('-'),
+                    1 => t.push('+'),
+                    _ => {}
+                }
+                let e = (r >> 30) % if (r >> 40) % 4 == 0 { 400 } else { 30 };
+                t.push_str(&format!("{:0width$}", e, width = ((r >> 50) % 4) as usize));
+            }
+            check_number(&t);
+        }
+    }
+
+    #[test]
+    fn msvc_numbers_and_the_digit_reader() {
+        assert!(number(b"1.#IND").is_some_and(f64::is_nan));
+        assert!(number(b"-1.#IND00").is_some_and(f64::is_nan));
+        assert_eq!(number(b"1.#INF"), Some(f64::INFINITY));
+        assert_eq!(number(b"-1.#INF"), Some(f64::NEG_INFINITY));
+        assert!(number(b"1.#QNAN\xff").is_some_and(f64::is_nan));
+        assert_eq!(number(b"1.#ABC"), None);
+        // The models' spellings take the fast path.
+        for tok in ["-3.4101800e-003", "78.850388", "-2.991600", "-68.0000", "1"] {
+            assert!(fast_number(tok.as_bytes()).is_some(), "{tok}");
+        }
+        // Eight at a time and one at a time agree, at every length and offset.
+        let text = b"0123456789876543210x12345678 9";
+        for i in 0..text.len() {
+            let want = text[i..]
+                .iter()
+                .take_while(|c| c.is_ascii_digit())
+                .fold(0u64, |x, &c| {
+                    x.wrapping_mul(10).wrapping_add((c - b'0') as u64)
+                });
+            let n = text[i..].iter().take_while(|c| c.is_ascii_digit()).count();
+            assert_eq!(digits(text, i, 0), (want, i + n), "at {i}");
+        }
+    }
+
+    #[test]
+    fn integers_are_read_as_the_standard_library_reads_them() {
+        for tok in [
+            "0",
+            "1",
+            "-1",
+            "+1",
+            "007",
+            "-0",
+            "",
+            "-",
+            "+",
+            "1a",
+            "9223372036854775807",
+            "9223372036854775808",
+            "-9223372036854775808",
+            "-9223372036854775809",
+            "1.0",
+            " 1",
+        ] {
+            assert_eq!(integer(tok.as_bytes()), tok.parse::<i64>().ok(), "{tok:?}");
+            let fast = fast_int(tok.as_bytes(), 0).filter(|&(_, j)| j == tok.len());
+            if let Some((x, _)) = fast {
+                assert_eq!(Some(x), tok.parse::<i64>().ok(), "{tok:?}");
+            }
+        }
+        // The most negative index is "before the first element", not a panic.
+        assert_eq!(
+            resolve(b"-9223372036854775808", 3),
+            Some(Err("the relative index reaches before the first element"))
+        );
+    }
 
     #[test]
     fn quads_negative_indices_and_normals() {
@@ -640,6 +1488,12 @@ mod tests {
             "OBJ: line 5: `x` is not a vertex reference"
         );
         assert_eq!(e(""), "OBJ: byte 0: the file is empty");
+        // Only ASCII whitespace separates words; a control character is
+        // shown escaped.
+        assert_eq!(
+            e("v 0.5\x0b 0 0\n"),
+            "OBJ: line 1: `0.5\\u{b}` is not a number"
+        );
     }
 
     #[test]
