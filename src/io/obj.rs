@@ -20,7 +20,7 @@
 //! Why our own reader: the bunny (206 KB) cost 101 M wasmi fuel through a
 //! line-numbered pre-scan and tobj (tobj alone more than the whole 25 M
 //! parse-and-render target: a `String` per line, a hash map per corner);
-//! this reader costs 7.4 M (brain_skull: 202.6 → 26.6 M). tobj stays as a
+//! this reader costs 7.3 M (brain_skull: 202.6 → 26.4 M). tobj stays as a
 //! dev-dependency: tests/obj_oracle.rs loads every model and corpus file
 //! through both and compares.
 //!
@@ -198,6 +198,9 @@ impl Scan {
         }
     }
 
+    // Not inlined into `parse` (nor `finish`): inlined, the bunny's parse
+    // cost 8.2 M fuel, 7.3 M without.
+    #[inline(never)]
     fn run(&mut self, text: &[u8]) -> Result<()> {
         // Lines as `split('\n')` gives them: a last one after the last `\n`.
         // The loop body is a dispatch and calls: with the general reader
@@ -596,6 +599,7 @@ impl Scan {
         Ok((v, n))
     }
 
+    #[inline(never)]
     fn finish(mut self) -> Result<Mesh> {
         let count = self.positions.len();
         let out_of_range = self
