@@ -192,8 +192,10 @@ impl Plan {
         let pass = &self.passes[pi];
         let (tw, _) = tile.sample_size();
         // Take the tile-scope outputs out of the scratch so inputs can be
-        // borrowed from it at the same time.
-        let mut tile_out: Vec<(usize, Buffer)> = Vec::new();
+        // borrowed from it at the same time. The views live in `SmallVec`s,
+        // not `Vec`s: four heap allocations per pass and tile cost 0.8 M of
+        // the default bunny's 1.5 M "other" fuel (now 0.2 M).
+        let mut tile_out: SmallVec<[(usize, Buffer); 4]> = SmallVec::new();
         for &w in &pass.writes {
             let d = &self.planes[w.0];
             if d.scope == Scope::Tile {
@@ -207,10 +209,10 @@ impl Plan {
             // Band chunks of the frame planes this stage writes, lent by
             // position of their slot in `frame_slots_taken`: as outputs to
             // their writer, read-only to later passes of the stage.
-            let mut band_refs: Vec<Option<ChanMut>> =
+            let mut band_refs: SmallVec<[Option<ChanMut>; 8]> =
                 band_chans.iter_mut().map(|c| Some(c.reborrow())).collect();
             let band_y0 = band * TILE;
-            let mut inputs = Vec::with_capacity(pass.reads.len());
+            let mut inputs = SmallVec::new();
             for &(r, _) in &pass.reads {
                 let d = &self.planes[r.0];
                 let k = self.slot[r.0];
@@ -247,7 +249,7 @@ impl Plan {
                 inputs.push(view);
             }
             let mut tile_iter = tile_out.iter_mut();
-            let mut outputs = Vec::with_capacity(pass.writes.len());
+            let mut outputs = SmallVec::new();
             for &w in &pass.writes {
                 let d = &self.planes[w.0];
                 let mut chans: SmallVec<[ChanMut; 4]> = SmallVec::new();

@@ -44,8 +44,9 @@ pub struct PassCtx<'a> {
     pub frame: FrameSize,
     /// First output row held by frame-scope output slices (the band's top row).
     pub band_y0: u32,
-    pub inputs: Vec<PlaneRef<'a>>,
-    pub outputs: Vec<PlaneMut<'a>>,
+    /// Inline up to three planes, not on the heap (see `run_pass`).
+    pub inputs: smallvec::SmallVec<[PlaneRef<'a>; 3]>,
+    pub outputs: smallvec::SmallVec<[PlaneMut<'a>; 2]>,
 }
 
 /// The function that runs a pass on one tile.
