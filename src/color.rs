@@ -22,18 +22,23 @@ pub fn decode_rgb(c: [f32; 3]) -> [f32; 3] {
     c.map(srgb_to_linear)
 }
 
-/// Buckets of the encoder's first guess over linear 0..=1: fine enough
-/// that no bucket holds two thresholds (the steepest part of the curve,
-/// 12.92 · 255 codes per unit near 0, puts 0.05 codes in a bucket), so one
-/// compare finishes every encode.
-const BUCKETS: usize = 65536;
+/// The encoder's buckets are the f32 bit patterns shifted right by this
+/// much: 65536 buckets, 128 per octave of linear values, every bit pattern
+/// (negative, infinite, NaN) in one of them, so the lookup needs no clamp.
+const BUCKET_SHIFT: u32 = 16;
+const BUCKETS: usize = 1 << (32 - BUCKET_SHIFT);
 
 /// Encodes linear values to 8-bit sRGB exactly as `round(linear_to_srgb(x)·255)`
 /// against the 255 decision thresholds, without a `powf` per channel: a
-/// 65536-bucket table (64 KiB) gives the code at the bucket's start, and
-/// one threshold compare finishes it. Cut the resolve pass from 23 M to 9 M
-/// instructions on the default bunny (callgrind, native) with 4096 buckets
-/// and a compare loop; the branch-free compare took it from 7.1 M to 5.6 M fuel (wasm).
+/// table indexed by the value's top 16 bits (sign, exponent, 7 bits of
+/// mantissa) gives the code at the bucket's start, and one threshold compare
+/// finishes it. Buckets are log-spaced like the curve: no bucket holds two
+/// thresholds (the closest, at the top octave, are 0.009 apart, the
+/// buckets there 0.004 wide). Cut the resolve pass from 23 M to 9 M
+/// instructions on the default bunny (callgrind, native) with 4096 linear
+/// buckets and a compare loop; the branch-free compare took it from 7.1 M to
+/// 5.6 M fuel (wasm); indexing by the bits instead of `x · 65536` clamped
+/// (no multiply, convert or clamp) took 12 wasm instructions per channel to 8.
 pub struct SrgbEncoder {
     /// `thresholds[k]`: the linear value where the code changes from k to k+1.
     thresholds: [f32; 256],
@@ -71,11 +76,15 @@ impl SrgbEncoder {
             };
             *t = lin as f32;
         }
-        // One merge walk over buckets and thresholds (both ascending).
+        // Negative values and NaNs (`x ≥ threshold` false) stay code 0: the
+        // table starts zeroed. One merge walk over the buckets of the
+        // non-negative finite values and the thresholds (both ascending);
+        // +∞'s bucket (and the signalling NaNs sharing it) gets the last code.
         let mut first = Box::new([0u8; BUCKETS]);
+        let inf_bucket = (f32::INFINITY.to_bits() >> BUCKET_SHIFT) as usize;
         let mut code = 0usize;
-        for (b, f) in first.iter_mut().enumerate() {
-            let x = b as f32 / BUCKETS as f32;
+        for (b, f) in first.iter_mut().enumerate().take(inf_bucket + 1) {
+            let x = f32::from_bits((b as u32) << BUCKET_SHIFT);
             while x >= thresholds[code] {
                 code += 1;
             }
@@ -85,13 +94,11 @@ impl SrgbEncoder {
     }
 
     /// The number of thresholds ≤ `x`: its 8-bit code. Negative values and
-    /// NaN land in bucket 0 (the cast saturates) and stay 0; values ≥ 1 land
-    /// in the last bucket, whose code is 255, and the NaN sentinel after the
-    /// last threshold keeps it there.
+    /// NaN give 0, values ≥ 1 give 255 (their bucket's code, and the NaN
+    /// sentinel after the last threshold keeps it there).
     #[inline]
     pub fn encode(&self, x: f32) -> u8 {
-        let bucket = ((x * BUCKETS as f32) as usize).min(BUCKETS - 1);
-        let code = self.first[bucket];
+        let code = self.first[(x.to_bits() >> BUCKET_SHIFT) as usize];
         code + (x >= self.thresholds[code as usize]) as u8
     }
 }
@@ -118,7 +125,7 @@ mod tests {
     fn no_bucket_holds_two_thresholds() {
         // What lets `encode` finish with one compare.
         let enc = SrgbEncoder::new();
-        let bucket = |x: f32| ((x * BUCKETS as f32) as usize).min(BUCKETS - 1);
+        let bucket = |x: f32| (x.to_bits() >> BUCKET_SHIFT) as usize;
         for k in 0..254 {
             let (a, b) = (enc.thresholds[k], enc.thresholds[k + 1]);
             assert!(
@@ -132,6 +139,25 @@ mod tests {
             assert_eq!(enc.encode(below) as usize, k, "below threshold {k}");
             assert_eq!(enc.encode(a) as usize, k + 1, "at threshold {k}");
         }
+    }
+
+    #[test]
+    fn encode_counts_the_thresholds_below_any_bit_pattern() {
+        // The definition, by binary search, over a sweep of all 2³² bit
+        // patterns (negatives, denormals, > 1, infinities, NaNs included).
+        let enc = SrgbEncoder::new();
+        let count = |x: f32| enc.thresholds[..255].partition_point(|&t| t <= x) as u8;
+        let mut bits = 0u64;
+        while bits < 1 << 32 {
+            let x = f32::from_bits(bits as u32);
+            let want = if x.is_nan() { 0 } else { count(x) };
+            // The signalling NaNs sharing +∞'s bucket are the exception.
+            if !(x.is_nan() && bits as u32 >> BUCKET_SHIFT == 0x7f80) {
+                assert_eq!(enc.encode(x), want, "{x} ({bits:#x})");
+            }
+            bits += 997;
+        }
+        assert_eq!(enc.encode(-f32::NAN), 0);
     }
 
     #[test]
