@@ -1,5 +1,7 @@
 //! sRGB transfer curves, exact: decode to linear, encode back with correct rounding.
 
+use crate::simd::{F4, U4};
+
 /// sRGB-encoded 0..=1 → linear 0..=1 (IEC 61966-2-1).
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
@@ -101,6 +103,26 @@ impl SrgbEncoder {
         let code = self.first[(x.to_bits() >> BUCKET_SHIFT) as usize];
         code + (x >= self.thresholds[code as usize]) as u8
     }
+
+    /// [`encode`](Self::encode) of four values, each code in the low byte
+    /// of its lane: the bucket shift and the threshold compare in lanes, the
+    /// two table reads per lane (wasm has no gather). For resolve's
+    /// four-pixel groups; encoding is 2.2 M of the default bunny's 3.8 M
+    /// resolve fuel.
+    #[inline(always)]
+    pub fn encode4(&self, x: F4) -> U4 {
+        let bucket = x.bits().shr(BUCKET_SHIFT).lanes();
+        let code = bucket.map(|b| self.first[b as usize & (BUCKETS - 1)]);
+        let t = code.map(|c| self.thresholds[c as usize]);
+        let code = U4::new(
+            code[0] as u32,
+            code[1] as u32,
+            code[2] as u32,
+            code[3] as u32,
+        );
+        // A true compare is all ones, −1: subtracting adds the one.
+        code.sub(x.ge(F4::new(t[0], t[1], t[2], t[3])))
+    }
 }
 
 /// Linear or sRGB-space value 0..=1 → 8-bit without the transfer curve.
@@ -158,6 +180,12 @@ mod tests {
             bits += 997;
         }
         assert_eq!(enc.encode(-f32::NAN), 0);
+        // Four at a time, the same codes.
+        for i in 0..10_000u32 {
+            let x = [0, 1, 2, 3].map(|k| f32::from_bits((i * 4 + k).wrapping_mul(0x9E37_79B9)));
+            let four = enc.encode4(F4::new(x[0], x[1], x[2], x[3])).lanes();
+            assert_eq!(four, x.map(|x| enc.encode(x) as u32), "{x:?}");
+        }
     }
 
     #[test]

@@ -10,7 +10,7 @@ use crate::config::{Antialias, Config, OutputFormat, RenderMode, Rgb, ToneMethod
 use crate::geometry::Mesh;
 use crate::graph::{FrameSize, Graph};
 use crate::passes::stroke::{Line, StrokeParams};
-use crate::passes::{fxaa, luma, raster, resolve, shade, stroke, tonemap, transparency, wireframe};
+use crate::passes::{fxaa, raster, resolve, shade, stroke, tonemap, transparency, wireframe};
 use crate::shading::lighting::ColorSpace;
 use crate::shading::{GroupStyles, Lighting, Surface};
 use crate::{bail, Result};
@@ -101,11 +101,13 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         srgb: config.gamma_correction,
     };
 
+    // FXAA reads the lumas, which the resolve computes with the pixels.
+    let fxaa = config.antialias == Antialias::Fxaa;
     let mut graph = Graph::new(frame);
     let resolved = if let (RenderMode::Wireframe, Some(line)) = (mode, wire) {
         // Lines only: no surface is rasterized or shaded.
         let lines = wireframe::add(&mut graph, setup.clone(), None, line);
-        resolve::add_premultiplied(&mut graph, lines, setup.clone(), resolve_params)
+        resolve::add_premultiplied(&mut graph, lines, setup.clone(), resolve_params, fxaa)
     } else {
         let surface = Arc::new(Surface::new(mesh, config)?);
         let params = Lighting::new(config, &camera, mesh);
@@ -175,16 +177,22 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
             rgba = Some(wireframe::add(&mut graph, setup.clone(), Some(under), line));
         }
         match rgba {
-            Some(p) => resolve::add_premultiplied(&mut graph, p, setup.clone(), resolve_params),
-            None => resolve::add(&mut graph, vis.tri, color, setup.clone(), resolve_params),
+            Some(p) => {
+                resolve::add_premultiplied(&mut graph, p, setup.clone(), resolve_params, fxaa)
+            }
+            None => resolve::add(
+                &mut graph,
+                vis.tri,
+                color,
+                setup.clone(),
+                resolve_params,
+                fxaa,
+            ),
         }
     };
-    let out = match config.antialias {
-        Antialias::Fxaa => {
-            let l = luma::add(&mut graph, resolved, setup.clone());
-            fxaa::add(&mut graph, resolved, l, setup)
-        }
-        Antialias::Off | Antialias::Supersample(_) => resolved,
+    let out = match (config.antialias, resolved.luma) {
+        (Antialias::Fxaa, Some(luma)) => fxaa::add(&mut graph, resolved.rgba, luma, setup),
+        _ => resolved.rgba,
     };
     graph.present(out);
     Ok(Frame { graph, camera })

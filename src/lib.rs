@@ -21,6 +21,7 @@ pub mod probe;
 pub mod reference;
 pub mod render;
 pub mod shading;
+pub mod simd;
 pub mod svg;
 
 #[cfg(feature = "typst-plugin")]

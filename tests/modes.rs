@@ -121,17 +121,17 @@ fn the_plan_has_a_mode_pass_only_when_the_config_asks() {
     let cube = model("cube.stl");
     let mut c = Config::default();
     let solid = passes(&cube, &c);
-    assert_eq!(solid, ["raster", "shade", "resolve", "luma", "fxaa"]);
+    assert_eq!(solid, ["raster", "shade", "resolve", "fxaa"]);
     c.mode = RenderMode::XRay;
     let xray = passes(&cube, &c);
     assert!(xray.contains(&"transparency".to_string()), "{xray:?}");
     assert!(!xray.contains(&"wireframe".to_string()));
     c.mode = RenderMode::Wireframe;
-    assert_eq!(passes(&cube, &c), ["wireframe", "resolve", "luma", "fxaa"]);
+    assert_eq!(passes(&cube, &c), ["wireframe", "resolve", "fxaa"]);
     c.mode = RenderMode::SolidWireframe;
     assert_eq!(
         passes(&cube, &c),
-        ["raster", "shade", "wireframe", "resolve", "luma", "fxaa"]
+        ["raster", "shade", "wireframe", "resolve", "fxaa"]
     );
     // Per-group opacity brings the transparency pass; a group stroke only the stroke.
     let glass = two_groups();

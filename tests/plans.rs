@@ -89,8 +89,9 @@ const FEATURES: &[Feature] = &[
     },
     Feature {
         name: "fxaa",
-        passes: &["luma", "fxaa"],
-        planes: &["luma.value", "fxaa.rgba"],
+        // The resolve writes the lumas FXAA reads with the pixels.
+        passes: &["fxaa"],
+        planes: &["resolve.luma", "fxaa.rgba"],
         wanted: |c| c.antialias == Antialias::Fxaa,
     },
     // Normal planes: the shade pass interpolates normals per sample from
@@ -376,8 +377,8 @@ fn frame_memory_follows_the_features() {
     let mesh = cube();
     let mem = |o: Value| plan(&mesh, &config(&o)).memory();
     let px = 150 * 100;
-    // Without FXAA: the one RGBA8 output plane. With it, luma and the FXAA
-    // output too (4 bytes each per pixel).
+    // Without FXAA: the one RGBA8 output plane. With it, the resolve's
+    // lumas and the FXAA output too (4 bytes each per pixel).
     assert_eq!(mem(json!({"antialias": 0})).0, 4 * px);
     assert_eq!(mem(json!({"antialias": 1})).0, 3 * 4 * px);
     // Supersampling grows the tile scratch (16× the samples at 4×4), not the frame.

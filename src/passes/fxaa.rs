@@ -1,7 +1,7 @@
 //! fxaa: fast approximate antialiasing of the encoded image (`antialias: 1`).
 //!
-//! Reads `resolve.rgba` and `luma.value` (frame, a neighbourhood around each
-//! tile). Writes `fxaa.rgba` (frame, RGBA8). Present only at `antialias: 1`.
+//! Reads `resolve.rgba` and `resolve.luma` (frame, a neighbourhood around
+//! each tile). Writes `fxaa.rgba` (frame, RGBA8). Present only at `antialias: 1`.
 //!
 //! The method of Lottes' FXAA: find pixels whose luma contrast with their
 //! four neighbours is high, decide whether the edge through them is
@@ -15,6 +15,19 @@ use std::sync::Arc;
 
 use super::raster::Setup;
 use crate::graph::{Format, Graph, PlaneId, Scope};
+use crate::simd::F4;
+
+/// The perceptual brightness FXAA compares: Rec. 601 weights on sRGB
+/// values, scaled by alpha so edges against a transparent background are
+/// found too. `resolve` computes it once per pixel (computing it for every
+/// neighbour FXAA visits cost 50 M instead of 15 M instructions on the
+/// default bunny, callgrind, native).
+#[inline]
+pub fn luma(p: &[u8]) -> f32 {
+    (0.299 * p[0] as f32 + 0.587 * p[1] as f32 + 0.114 * p[2] as f32)
+        * p[3] as f32
+        * (1.0 / (255.0 * 255.0))
+}
 
 /// Skip pixels whose local contrast is below max(EDGE_MIN, EDGE_REL·max luma).
 const EDGE_MIN: f32 = 0.0312;
@@ -54,19 +67,21 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
             let o = ((py - y0) * w + x0) as usize * 4;
             let i = (py * w + x0) as usize * 4;
             dst[o..o + t.w as usize * 4].copy_from_slice(&src[i..i + t.w as usize * 4]);
-            if py == 0 || py == h - 1 {
-                for px in x0..x1 {
+            // The frame's border pixels lack a neighbour: tested apart, with
+            // clamped reads, and filtered only on an edge. Filtering all
+            // of them cost 1.4 M of the default bunny's 6.0 M FXAA fuel.
+            let mut border = |px: i32| {
+                if img.is_edge_clamped(px, py) {
                     let o = ((py - y0) * w + px) as usize * 4;
                     dst[o..o + 4].copy_from_slice(&img.filter(px, py));
                 }
+            };
+            if py == 0 || py == h - 1 {
+                (x0..x1).for_each(border);
                 continue;
             }
-            // Frame columns 0 and w − 1 lack a neighbour: filter them apart.
             let (a, b) = (x0.max(1), x1.min(w - 1));
-            for px in (x0..a).chain(b.max(a)..x1) {
-                let o = ((py - y0) * w + px) as usize * 4;
-                dst[o..o + 4].copy_from_slice(&img.filter(px, py));
-            }
+            (x0..a).chain(b.max(a)..x1).for_each(&mut border);
             if empty_tile && py != ty0 && py != ty1 - 1 && a < b {
                 // A tile with no geometry is uniform inside: only its
                 // first and last columns can meet an edge. Filtering
@@ -80,20 +95,15 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
                 }
                 continue;
             }
-            let mut edge = [0u8; TILE_W];
-            img.find_edges(a, b, py, &mut edge);
-            // Most pixels are not on an edge: test eight flags at once.
-            for (c, chunk) in edge[..(b - a).max(0) as usize].chunks(8).enumerate() {
-                if chunk.iter().all(|&f| f == 0) {
-                    continue;
-                }
-                for (k, &f) in chunk.iter().enumerate() {
-                    if f != 0 {
-                        let px = a + (c * 8 + k) as i32;
-                        let o = ((py - y0) * w + px) as usize * 4;
-                        dst[o..o + 4].copy_from_slice(&img.filter(px, py));
-                    }
-                }
+            // Most pixels are not on an edge: visit the set bits only.
+            // Testing byte flags eight at a time cost 1.9 M of the default
+            // bunny's 6.8 M FXAA fuel.
+            let mut edges = img.find_edges(a, b, py);
+            while edges != 0 {
+                let px = a + edges.trailing_zeros() as i32;
+                edges &= edges - 1;
+                let o = ((py - y0) * w + px) as usize * 4;
+                dst[o..o + 4].copy_from_slice(&img.filter(px, py));
             }
         }
         Ok(())
@@ -132,6 +142,21 @@ struct Image<'a> {
 const TILE_W: usize = crate::graph::TILE as usize;
 
 impl Image<'_> {
+    /// [`is_edge`](Self::is_edge) of any pixel, neighbours clamped to the
+    /// frame as [`filter`](Self::filter) clamps them.
+    fn is_edge_clamped(&self, x: i32, y: i32) -> bool {
+        let (m, n, s, e, wl) = (
+            self.luma(x, y),
+            self.luma(x, y - 1),
+            self.luma(x, y + 1),
+            self.luma(x + 1, y),
+            self.luma(x - 1, y),
+        );
+        let hi = max(max(max(m, n), max(s, e)), wl);
+        let lo = min(min(min(m, n), min(s, e)), wl);
+        hi - lo >= max(EDGE_MIN, hi * EDGE_REL)
+    }
+
     /// Whether the pixel (x, y), with four neighbours in the frame, has the
     /// luma contrast that calls for filtering.
     #[inline]
@@ -143,26 +168,47 @@ impl Image<'_> {
         hi - lo >= max(EDGE_MIN, hi * EDGE_REL)
     }
 
-    /// Flag (1) the pixels of row `y`, columns `a..b` (all with four
-    /// neighbours in the frame), whose luma contrast calls for filtering.
-    /// Branch-free over whole rows, so it compiles to four-lane SIMD: the
-    /// per-pixel early-out took FXAA on the default bunny from 15.1 M to 10.9 M fuel.
+    /// Bit k set when pixel `a + k` of row `y` (`a..b`, at most 64 pixels,
+    /// all with four neighbours in the frame) has the luma contrast that calls
+    /// for filtering. Four pixels a step in lanes (explicit v128 in the
+    /// plugin): the per-pixel early-out took FXAA on the default bunny from
+    /// 15.1 M to 10.9 M fuel; the lanes take it from 6.1 M (the same test
+    /// pixel by pixel into the mask) to 5.2 M.
     #[inline]
-    fn find_edges(&self, a: i32, b: i32, y: i32, edge: &mut [u8; TILE_W]) {
-        let n = (b - a).max(0) as usize;
+    fn find_edges(&self, a: i32, b: i32, y: i32) -> u64 {
+        let n = ((b - a).max(0) as usize).min(TILE_W);
         let w = self.w as usize;
         let c = (y * self.w + a) as usize;
         let l = self.luma;
         let (mid, left, right) = (&l[c..c + n], &l[c - 1..c - 1 + n], &l[c + 1..c + 1 + n]);
         let (up, down) = (&l[c - w..c - w + n], &l[c + w..c + w + n]);
-        let edge = &mut edge[..n];
-        for k in 0..n {
+        let quad = |s: &[f32], k: usize| <&[f32; 4]>::try_from(&s[k..k + 4]).map(F4::load);
+        let (edge_min, edge_rel) = (F4::splat(EDGE_MIN), F4::splat(EDGE_REL));
+        let mut edges = 0u64;
+        let groups = n / 4;
+        for g in 0..groups {
+            let k = g * 4;
+            let (Ok(m), Ok(nn), Ok(s), Ok(e), Ok(wl)) = (
+                quad(mid, k),
+                quad(up, k),
+                quad(down, k),
+                quad(right, k),
+                quad(left, k),
+            ) else {
+                continue;
+            };
+            let hi = m.max(nn).max(s.max(e)).max(wl);
+            let lo = m.min(nn).min(s.min(e)).min(wl);
+            let threshold = edge_min.max(hi.mul(edge_rel));
+            edges |= (hi.sub(lo).ge(threshold).bitmask() as u64) << k;
+        }
+        for k in groups * 4..n {
             let (m, nn, s, e, wl) = (mid[k], up[k], down[k], right[k], left[k]);
             let hi = max(max(max(m, nn), max(s, e)), wl);
             let lo = min(min(min(m, nn), min(s, e)), wl);
-            let threshold = max(EDGE_MIN, hi * EDGE_REL);
-            edge[k] = (hi - lo >= threshold) as u8;
+            edges |= ((hi - lo >= max(EDGE_MIN, hi * EDGE_REL)) as u64) << k;
         }
+        edges
     }
 
     #[inline]
@@ -352,7 +398,7 @@ mod tests {
                 v.extend([c, c, c, 255]);
             }
         }
-        let l = v.chunks(4).map(crate::passes::luma::luma).collect();
+        let l = v.chunks(4).map(luma).collect();
         (v, l)
     }
 

@@ -3,7 +3,6 @@
 //! The wiring — which passes run for a config — lives in [`crate::frame`] only.
 
 pub mod fxaa;
-pub mod luma;
 pub mod raster;
 pub mod resolve;
 pub mod shade;

@@ -4,15 +4,22 @@
 //! (`shade.color` or `stroke.color`, tile, `factor`² samples per pixel) —
 //! or, with [`add_premultiplied`], one premultiplied RGBA plane whose alpha
 //! is the coverage (`transparency.color`, `wireframe.color`).
-//! Writes `resolve.rgba` (frame, RGBA8, straight alpha). Never culled in a
-//! PNG render. Averaging happens in the lighting space (linear with
+//! Writes `resolve.rgba` (frame, RGBA8, straight alpha) and, for FXAA,
+//! `resolve.luma` (frame, f32: [`fxaa::luma`] of each pixel). Never culled in
+//! a PNG render. Averaging happens in the lighting space (linear with
 //! `gamma_correction`), so supersampled edges have the right brightness.
+//!
+//! The luma was a pass of its own that read every encoded pixel back (1.0 M
+//! fuel on the default bunny); here it comes with the pixel, and the
+//! background's (most of the image) is filled in bulk.
 
 use std::sync::Arc;
 
+use super::fxaa::luma;
 use super::raster::{Setup, NONE};
-use crate::color::{quantize, srgb_encoder};
-use crate::graph::{Format, Graph, PlaneId, Scope};
+use crate::color::{quantize, srgb_encoder, SrgbEncoder};
+use crate::graph::{Format, Graph, PassCtx, PlaneId, Scope};
+use crate::simd::{F4, U4};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResolveParams {
@@ -53,16 +60,95 @@ impl ResolveParams {
     }
 }
 
+/// The planes resolve writes.
+#[derive(Clone, Copy, Debug)]
+pub struct Resolved {
+    pub rgba: PlaneId,
+    /// `resolve.luma`, when asked for (FXAA reads it).
+    pub luma: Option<PlaneId>,
+}
+
+/// The background pixel and its luma.
+fn background(params: &ResolveParams, encode: impl Fn(f32) -> u8) -> ([u8; 4], f32) {
+    let px = match params.background {
+        Some(bg) => [encode(bg[0]), encode(bg[1]), encode(bg[2]), 255],
+        None => [0, 0, 0, 0],
+    };
+    (px, luma(&px))
+}
+
+/// One tile's rows of the output planes: the RGBA8 image and the optional luma.
+struct Rows<'a> {
+    px: &'a mut [u8],
+    luma: Option<&'a mut [f32]>,
+    /// Index of the tile's top-left pixel in the band's planes, and the row stride.
+    origin: usize,
+    stride: usize,
+    width: usize,
+    /// A tile row of background, pixels and lumas, copied onto each row
+    /// (one bulk copy a row: filling each row by doubling copies cost 0.6 M
+    /// fuel on the default bunny, the template 0.1 M).
+    empty_px: [u8; TILE_W * 4],
+    empty_luma: [f32; TILE_W],
+}
+
+const TILE_W: usize = crate::graph::TILE as usize;
+
+impl<'a> Rows<'a> {
+    fn of(ctx: &'a mut PassCtx, empty: ([u8; 4], f32)) -> Rows<'a> {
+        let t = ctx.tile;
+        let stride = ctx.outputs[0].stride;
+        let y0 = ctx.outputs[0].y0 as usize;
+        let (rgba, rest) = ctx.outputs.split_at_mut(1);
+        let mut empty_px = [0u8; TILE_W * 4];
+        fill_rgba(&mut empty_px, empty.0);
+        Rows {
+            px: rgba[0].rgba8_mut(),
+            luma: rest.first_mut().map(|p| p.f32_mut(0)),
+            origin: (t.y as usize - y0) * stride + t.x as usize,
+            stride,
+            width: (t.w as usize).min(TILE_W),
+            empty_px,
+            empty_luma: [empty.1; TILE_W],
+        }
+    }
+
+    /// Row `py` of the tile: its pixels (RGBA8) and lumas, both filled with the background.
+    fn row(&mut self, py: usize) -> (&mut [u8], Option<&mut [f32]>) {
+        let (o, w) = (self.origin + py * self.stride, self.width);
+        let px = &mut self.px[o * 4..(o + w) * 4];
+        px.copy_from_slice(&self.empty_px[..w * 4]);
+        let empty_luma = &self.empty_luma;
+        let luma = self.luma.as_deref_mut().map(|l| {
+            let l = &mut l[o..o + w];
+            l.copy_from_slice(&empty_luma[..w]);
+            l
+        });
+        (px, luma)
+    }
+}
+
+/// Store pixel `x` of a row and its luma.
+#[inline(always)]
+fn put(px: &mut [u8], luma_row: &mut Option<&mut [f32]>, x: usize, p: [u8; 4]) {
+    px[x * 4..x * 4 + 4].copy_from_slice(&p);
+    if let Some(l) = luma_row {
+        l[x] = luma(&p);
+    }
+}
+
 pub fn add(
     graph: &mut Graph,
     tri: PlaneId,
     color: PlaneId,
     setup: Arc<Setup>,
     params: ResolveParams,
-) -> PlaneId {
+    with_luma: bool,
+) -> Resolved {
     let mut pass = graph.pass("resolve");
     pass.read(tri).read(color);
-    let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
+    let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
+    let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
     pass.run(move |ctx| {
         let t = ctx.tile;
@@ -72,9 +158,6 @@ pub fn add(
         let ids = ctx.inputs[0].u32(0);
         let input = &ctx.inputs[1];
         let (r, g, b) = (input.f32(0), input.f32(1), input.f32(2));
-        let stride = ctx.outputs[0].stride;
-        let y0 = ctx.outputs[0].y0 as usize;
-        let dst = ctx.outputs[0].rgba8_mut();
         let encode = |x: f32| {
             if params.srgb {
                 encoder.encode(x)
@@ -82,20 +165,11 @@ pub fn add(
                 quantize(x)
             }
         };
-        // Pixels no triangle touches are the background: encode it once.
-        let empty = match params.background {
-            Some(bg) => [encode(bg[0]), encode(bg[1]), encode(bg[2]), 255],
-            None => [0, 0, 0, 0],
-        };
-        let row_of = |py: usize| ((t.y as usize + py - y0) * stride + t.x as usize) * 4;
-        if setup.tile_is_empty(t.index) {
-            // No geometry in the tile: the background, row by row.
-            for py in 0..t.h as usize {
-                let o = row_of(py);
-                fill_rgba(&mut dst[o..o + t.w as usize * 4], empty);
-            }
-            return Ok(());
-        }
+        // Pixels no triangle touches are the background: encode it once,
+        // and each row starts as the background, in bulk.
+        let empty = background(&params, encode);
+        let blank = setup.tile_is_empty(t.index);
+        let mut rows = Rows::of(ctx, empty);
         let w = t.w as usize;
         if f == 1 {
             // One sample per pixel: row slices zipped, no bounds checks in
@@ -103,52 +177,43 @@ pub fn add(
             // instructions per pixel on the default cube.
             let alpha = params.opacity;
             for py in 0..t.h as usize {
-                let (o, i) = (row_of(py), py * sw);
-                if alpha == 1.0 {
-                    // Background first, in bulk; then only the covered pixels.
-                    // Took the pass on the default bunny from 10.0 M to 7.1 M fuel.
-                    let out = &mut dst[o..o + w * 4];
-                    fill_rgba(out, empty);
-                    let src = ids[i..i + w]
-                        .iter()
-                        .zip(&r[i..i + w])
-                        .zip(&g[i..i + w])
-                        .zip(&b[i..i + w]);
-                    for (px, (((&id, &r), &g), &b)) in out.chunks_exact_mut(4).zip(src) {
-                        if id != NONE {
-                            // An opaque model hides the background: encode
-                            // (which clamps) and done.
-                            px.copy_from_slice(&[encode(r), encode(g), encode(b), 255]);
-                        }
-                    }
+                let (px, mut lum) = rows.row(py);
+                if blank {
                     continue;
                 }
-                let src = ids[i..i + w]
-                    .iter()
-                    .zip(&r[i..i + w])
-                    .zip(&g[i..i + w])
-                    .zip(&b[i..i + w]);
-                for (out, (((&id, &r), &g), &b)) in dst[o..o + w * 4].chunks_exact_mut(4).zip(src) {
-                    let px: [u8; 4] = if id == NONE {
-                        empty
-                    } else {
-                        let (r, g, b) = (
-                            r.clamp(0.0, 1.0) * alpha,
-                            g.clamp(0.0, 1.0) * alpha,
-                            b.clamp(0.0, 1.0) * alpha,
-                        );
-                        params.over_background([r, g, b, alpha], encode)
-                    };
-                    out.copy_from_slice(&px);
+                let i = py * sw;
+                let (ids, r, g, b) = (&ids[i..i + w], &r[i..i + w], &g[i..i + w], &b[i..i + w]);
+                if alpha == 1.0 && params.srgb {
+                    opaque_row(encoder, empty, ids, [r, g, b], px, &mut lum);
+                    continue;
+                }
+                let src = ids.iter().zip(r).zip(g).zip(b);
+                for (x, (((&id, &r), &g), &b)) in src.enumerate() {
+                    if id == NONE {
+                        continue;
+                    }
+                    let (r, g, b) = (
+                        r.clamp(0.0, 1.0) * alpha,
+                        g.clamp(0.0, 1.0) * alpha,
+                        b.clamp(0.0, 1.0) * alpha,
+                    );
+                    put(
+                        px,
+                        &mut lum,
+                        x,
+                        params.over_background([r, g, b, alpha], encode),
+                    );
                 }
             }
             return Ok(());
         }
         let norm = 1.0 / (f * f) as f32;
         for py in 0..t.h as usize {
-            let row = row_of(py);
-            for px in 0..t.w as usize {
-                let o = row + px * 4;
+            let (px_row, mut lum) = rows.row(py);
+            if blank {
+                continue;
+            }
+            for px in 0..w {
                 // Sum the covered samples (uncovered ones hold no colour).
                 let (mut cr, mut cg, mut cb, mut n) = (0.0f32, 0.0f32, 0.0f32, 0u32);
                 for sy in 0..f {
@@ -165,19 +230,99 @@ pub fn add(
                     }
                 }
                 if n == 0 {
-                    dst[o..o + 4].copy_from_slice(&empty);
                     continue;
                 }
                 // Premultiplied by coverage × opacity.
                 let k = norm * params.opacity;
                 let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, n as f32 * k);
-                let px_out = params.over_background([cr, cg, cb, ca], encode);
-                dst[o..o + 4].copy_from_slice(&px_out);
+                put(
+                    px_row,
+                    &mut lum,
+                    px,
+                    params.over_background([cr, cg, cb, ca], encode),
+                );
             }
         }
         Ok(())
     });
-    out
+    Resolved {
+        rgba,
+        luma: luma_plane,
+    }
+}
+
+/// One row of an opaque model at one sample per pixel, sRGB-encoded, over a
+/// row already holding the background: four pixels at a time, a group the
+/// model misses skipped with one test, the luma computed in lanes too. With
+/// the row templates, took the default bunny from 6.0 M fuel (resolve 5.0 M,
+/// the luma pass 1.0 M) to 3.8 M.
+#[inline(always)]
+fn opaque_row(
+    encoder: &SrgbEncoder,
+    empty: ([u8; 4], f32),
+    ids: &[u32],
+    [r, g, b]: [&[f32]; 3],
+    px: &mut [u8],
+    lum: &mut Option<&mut [f32]>,
+) {
+    let w = ids.len();
+    let groups = w / 4;
+    let none = U4::splat(NONE);
+    let opaque = U4::splat(0xff00_0000);
+    let bg = U4::splat(u32::from_le_bytes(empty.0));
+    for k in 0..groups {
+        let s = k * 4..k * 4 + 4;
+        let Ok(id) = <&[u32; 4]>::try_from(&ids[s.clone()]) else {
+            continue;
+        };
+        let covered = U4::load(id).eq(none).not();
+        if !covered.any() {
+            continue;
+        }
+        let lanes = |c: &[f32]| <&[f32; 4]>::try_from(&c[s.clone()]).map(F4::load);
+        let (Ok(cr), Ok(cg), Ok(cb)) = (lanes(r), lanes(g), lanes(b)) else {
+            continue;
+        };
+        let (er, eg, eb) = (
+            encoder.encode4(cr),
+            encoder.encode4(cg),
+            encoder.encode4(cb),
+        );
+        let p = covered.select(er.or(eg.shl(8)).or(eb.shl(16)).or(opaque), bg);
+        let bytes = p.lanes();
+        for (d, v) in px[k * 16..k * 16 + 16].chunks_exact_mut(4).zip(bytes) {
+            d.copy_from_slice(&v.to_le_bytes());
+        }
+        if let Some(l) = lum {
+            if let Ok(l) = <&mut [f32; 4]>::try_from(&mut l[s]) {
+                let y = luma4(er, eg, eb, F4::splat(255.0));
+                covered.select_f(y, F4::splat(empty.1)).store(l);
+            }
+        }
+    }
+    for x in groups * 4..w {
+        if ids[x] != NONE {
+            let p = [
+                encoder.encode(r[x]),
+                encoder.encode(g[x]),
+                encoder.encode(b[x]),
+                255,
+            ];
+            put(px, lum, x, p);
+        }
+    }
+}
+
+/// [`luma`] of four pixels from their codes (the low byte of each lane) and alpha.
+#[inline(always)]
+fn luma4(r: U4, g: U4, b: U4, a: F4) -> F4 {
+    let (r, g, b) = (r.to_f32(), g.to_f32(), b.to_f32());
+    F4::splat(0.299)
+        .mul(r)
+        .add(F4::splat(0.587).mul(g))
+        .add(F4::splat(0.114).mul(b))
+        .mul(a)
+        .mul(F4::splat(1.0 / (255.0 * 255.0)))
 }
 
 /// Declare the resolve pass over a premultiplied RGBA plane (f32 ×4, tile):
@@ -185,13 +330,15 @@ pub fn add(
 /// beyond the model's silhouette resolve like the model's own edges.
 pub fn add_premultiplied(
     graph: &mut Graph,
-    rgba: PlaneId,
+    rgba_in: PlaneId,
     setup: Arc<Setup>,
     params: ResolveParams,
-) -> PlaneId {
+    with_luma: bool,
+) -> Resolved {
     let mut pass = graph.pass("resolve");
-    pass.read(rgba);
-    let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
+    pass.read(rgba_in);
+    let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
+    let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
     pass.run(move |ctx| {
         let t = ctx.tile;
@@ -200,9 +347,6 @@ pub fn add_premultiplied(
         let sw = sw as usize;
         let input = &ctx.inputs[0];
         let (r, g, b, a) = (input.f32(0), input.f32(1), input.f32(2), input.f32(3));
-        let stride = ctx.outputs[0].stride;
-        let y0 = ctx.outputs[0].y0 as usize;
-        let dst = ctx.outputs[0].rgba8_mut();
         let encode = |x: f32| {
             if params.srgb {
                 encoder.encode(x)
@@ -210,21 +354,16 @@ pub fn add_premultiplied(
                 quantize(x)
             }
         };
-        let empty = match params.background {
-            Some(bg) => [encode(bg[0]), encode(bg[1]), encode(bg[2]), 255],
-            None => [0, 0, 0, 0],
-        };
-        let row_of = |py: usize| ((t.y as usize + py - y0) * stride + t.x as usize) * 4;
+        let empty = background(&params, encode);
         let blank = setup.tile_is_empty(t.index);
         let k = params.opacity / (f * f) as f32;
+        let mut rows = Rows::of(ctx, empty);
         for py in 0..t.h as usize {
-            let row = row_of(py);
+            let (px_row, mut lum) = rows.row(py);
+            if blank {
+                continue;
+            }
             for px in 0..t.w as usize {
-                let o = row + px * 4;
-                if blank {
-                    dst[o..o + 4].copy_from_slice(&empty);
-                    continue;
-                }
                 let (mut cr, mut cg, mut cb, mut ca) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
                 for sy in 0..f {
                     let base = (py * f + sy) * sw + px * f;
@@ -236,17 +375,18 @@ pub fn add_premultiplied(
                     }
                 }
                 let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, (ca * k).min(1.0));
-                let px_out = if ca <= 0.0 {
-                    empty
-                } else {
-                    params.over_background([cr, cg, cb, ca], encode)
-                };
-                dst[o..o + 4].copy_from_slice(&px_out);
+                if !(ca <= 0.0) {
+                    let p = params.over_background([cr, cg, cb, ca], encode);
+                    put(px_row, &mut lum, px, p);
+                }
             }
         }
         Ok(())
     });
-    out
+    Resolved {
+        rgba,
+        luma: luma_plane,
+    }
 }
 
 /// Fill `row` (whole RGBA8 pixels) with `px`: one pixel written, then the
@@ -258,7 +398,11 @@ pub fn fill_rgba(row: &mut [u8], px: [u8; 4]) {
         return;
     }
     row[..4].copy_from_slice(&px);
-    let mut filled = 4;
+    double(row, 4);
+}
+
+/// Copy the first `filled` elements of `row` over the rest, doubling.
+fn double(row: &mut [u8], mut filled: usize) {
     while filled < row.len() {
         let n = filled.min(row.len() - filled);
         row.copy_within(..n, filled);

@@ -1,0 +1,373 @@
+//! Four lanes at once: `core::arch::wasm32` v128 in the plugin, plain arrays
+//! natively (which LLVM turns into SSE), with the same results bit for bit.
+//!
+//! wasmi charges one unit of fuel for a v128 instruction as for a scalar
+//! one, so the per-pixel loops after shading (resolve, FXAA's edge test) run
+//! four pixels per instruction where the compiler does not vectorize them
+//! itself. Only operations that IEEE 754 defines exactly are offered (add,
+//! mul, div, compares, selects, u32 → f32 conversion), so a native build,
+//! which computes lane by lane, gives the plugin's bytes (tests/wasm.rs).
+
+#[cfg(target_arch = "wasm32")]
+use core::arch::wasm32::*;
+
+/// Four f32 lanes.
+#[derive(Clone, Copy)]
+pub struct F4(
+    #[cfg(target_arch = "wasm32")] v128,
+    #[cfg(not(target_arch = "wasm32"))] [f32; 4],
+);
+
+/// Four u32 lanes (also the masks of comparisons: all ones or zero).
+#[derive(Clone, Copy)]
+pub struct U4(
+    #[cfg(target_arch = "wasm32")] v128,
+    #[cfg(not(target_arch = "wasm32"))] [u32; 4],
+);
+
+#[cfg(target_arch = "wasm32")]
+mod imp {
+    use super::*;
+
+    impl F4 {
+        /// Four consecutive values (one `v128.load`: LLVM merges the four reads).
+        #[inline(always)]
+        pub fn load(s: &[f32; 4]) -> F4 {
+            F4(f32x4(s[0], s[1], s[2], s[3]))
+        }
+        #[inline(always)]
+        pub fn new(a: f32, b: f32, c: f32, d: f32) -> F4 {
+            F4(f32x4(a, b, c, d))
+        }
+        #[inline(always)]
+        pub fn splat(x: f32) -> F4 {
+            F4(f32x4_splat(x))
+        }
+        #[inline(always)]
+        pub fn store(self, d: &mut [f32; 4]) {
+            *d = self.lanes();
+        }
+        #[inline(always)]
+        pub fn add(self, o: F4) -> F4 {
+            F4(f32x4_add(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn sub(self, o: F4) -> F4 {
+            F4(f32x4_sub(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn mul(self, o: F4) -> F4 {
+            F4(f32x4_mul(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn div(self, o: F4) -> F4 {
+            F4(f32x4_div(self.0, o.0))
+        }
+        /// `if o < self { o } else { self }` per lane (NaN in `self` kept).
+        #[inline(always)]
+        pub fn min(self, o: F4) -> F4 {
+            F4(f32x4_pmin(self.0, o.0))
+        }
+        /// `if self < o { o } else { self }` per lane (NaN in `self` kept).
+        #[inline(always)]
+        pub fn max(self, o: F4) -> F4 {
+            F4(f32x4_pmax(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn ge(self, o: F4) -> U4 {
+            U4(f32x4_ge(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn le(self, o: F4) -> U4 {
+            U4(f32x4_le(self.0, o.0))
+        }
+        /// The lanes' bit patterns.
+        #[inline(always)]
+        pub fn bits(self) -> U4 {
+            U4(self.0)
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [f32; 4] {
+            [
+                f32x4_extract_lane::<0>(self.0),
+                f32x4_extract_lane::<1>(self.0),
+                f32x4_extract_lane::<2>(self.0),
+                f32x4_extract_lane::<3>(self.0),
+            ]
+        }
+    }
+
+    impl U4 {
+        #[inline(always)]
+        pub fn load(s: &[u32; 4]) -> U4 {
+            U4(u32x4(s[0], s[1], s[2], s[3]))
+        }
+        #[inline(always)]
+        pub fn new(a: u32, b: u32, c: u32, d: u32) -> U4 {
+            U4(u32x4(a, b, c, d))
+        }
+        #[inline(always)]
+        pub fn splat(x: u32) -> U4 {
+            U4(u32x4_splat(x))
+        }
+        #[inline(always)]
+        pub fn store(self, d: &mut [u32; 4]) {
+            *d = self.lanes();
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [u32; 4] {
+            [
+                u32x4_extract_lane::<0>(self.0),
+                u32x4_extract_lane::<1>(self.0),
+                u32x4_extract_lane::<2>(self.0),
+                u32x4_extract_lane::<3>(self.0),
+            ]
+        }
+        #[inline(always)]
+        pub fn eq(self, o: U4) -> U4 {
+            U4(u32x4_eq(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn and(self, o: U4) -> U4 {
+            U4(v128_and(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn or(self, o: U4) -> U4 {
+            U4(v128_or(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn not(self) -> U4 {
+            U4(v128_not(self.0))
+        }
+        #[inline(always)]
+        pub fn sub(self, o: U4) -> U4 {
+            U4(u32x4_sub(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn shl(self, n: u32) -> U4 {
+            U4(u32x4_shl(self.0, n))
+        }
+        #[inline(always)]
+        pub fn shr(self, n: u32) -> U4 {
+            U4(u32x4_shr(self.0, n))
+        }
+        /// Lane-wise `mask ? a : b` (mask lanes all ones or zero).
+        #[inline(always)]
+        pub fn select(self, a: U4, b: U4) -> U4 {
+            U4(v128_bitselect(a.0, b.0, self.0))
+        }
+        #[inline(always)]
+        pub fn select_f(self, a: F4, b: F4) -> F4 {
+            F4(v128_bitselect(a.0, b.0, self.0))
+        }
+        /// Whether any lane is non-zero.
+        #[inline(always)]
+        pub fn any(self) -> bool {
+            v128_any_true(self.0)
+        }
+        /// Bit k set when lane k's top bit is (the lanes of a mask).
+        #[inline(always)]
+        pub fn bitmask(self) -> u32 {
+            u32x4_bitmask(self.0) as u32
+        }
+        /// The lanes as f32 (round to nearest).
+        #[inline(always)]
+        pub fn to_f32(self) -> F4 {
+            F4(f32x4_convert_u32x4(self.0))
+        }
+        /// The lanes' bits as f32.
+        #[inline(always)]
+        pub fn as_f32(self) -> F4 {
+            F4(self.0)
+        }
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+mod imp {
+    use super::*;
+
+    #[inline(always)]
+    fn map<T: Copy, U>(a: [T; 4], f: impl Fn(T) -> U) -> [U; 4] {
+        [f(a[0]), f(a[1]), f(a[2]), f(a[3])]
+    }
+
+    #[inline(always)]
+    fn zip<T: Copy, U>(a: [T; 4], b: [T; 4], f: impl Fn(T, T) -> U) -> [U; 4] {
+        [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
+    }
+
+    #[inline(always)]
+    fn mask(b: bool) -> u32 {
+        if b {
+            u32::MAX
+        } else {
+            0
+        }
+    }
+
+    impl F4 {
+        #[inline(always)]
+        pub fn load(s: &[f32; 4]) -> F4 {
+            F4(*s)
+        }
+        #[inline(always)]
+        pub fn new(a: f32, b: f32, c: f32, d: f32) -> F4 {
+            F4([a, b, c, d])
+        }
+        #[inline(always)]
+        pub fn splat(x: f32) -> F4 {
+            F4([x; 4])
+        }
+        #[inline(always)]
+        pub fn store(self, d: &mut [f32; 4]) {
+            *d = self.0;
+        }
+        #[inline(always)]
+        pub fn add(self, o: F4) -> F4 {
+            F4(zip(self.0, o.0, |a, b| a + b))
+        }
+        #[inline(always)]
+        pub fn sub(self, o: F4) -> F4 {
+            F4(zip(self.0, o.0, |a, b| a - b))
+        }
+        #[inline(always)]
+        pub fn mul(self, o: F4) -> F4 {
+            F4(zip(self.0, o.0, |a, b| a * b))
+        }
+        #[inline(always)]
+        pub fn div(self, o: F4) -> F4 {
+            F4(zip(self.0, o.0, |a, b| a / b))
+        }
+        #[inline(always)]
+        pub fn min(self, o: F4) -> F4 {
+            F4(zip(self.0, o.0, |a, b| if b < a { b } else { a }))
+        }
+        #[inline(always)]
+        pub fn max(self, o: F4) -> F4 {
+            F4(zip(self.0, o.0, |a, b| if a < b { b } else { a }))
+        }
+        #[inline(always)]
+        pub fn ge(self, o: F4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| mask(a >= b)))
+        }
+        #[inline(always)]
+        pub fn le(self, o: F4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| mask(a <= b)))
+        }
+        #[inline(always)]
+        pub fn bits(self) -> U4 {
+            U4(map(self.0, f32::to_bits))
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [f32; 4] {
+            self.0
+        }
+    }
+
+    impl U4 {
+        #[inline(always)]
+        pub fn load(s: &[u32; 4]) -> U4 {
+            U4(*s)
+        }
+        #[inline(always)]
+        pub fn new(a: u32, b: u32, c: u32, d: u32) -> U4 {
+            U4([a, b, c, d])
+        }
+        #[inline(always)]
+        pub fn splat(x: u32) -> U4 {
+            U4([x; 4])
+        }
+        #[inline(always)]
+        pub fn store(self, d: &mut [u32; 4]) {
+            *d = self.0;
+        }
+        #[inline(always)]
+        pub fn lanes(self) -> [u32; 4] {
+            self.0
+        }
+        #[inline(always)]
+        pub fn eq(self, o: U4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| mask(a == b)))
+        }
+        #[inline(always)]
+        pub fn and(self, o: U4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| a & b))
+        }
+        #[inline(always)]
+        pub fn or(self, o: U4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| a | b))
+        }
+        #[inline(always)]
+        pub fn not(self) -> U4 {
+            U4(map(self.0, |a| !a))
+        }
+        #[inline(always)]
+        pub fn sub(self, o: U4) -> U4 {
+            U4(zip(self.0, o.0, u32::wrapping_sub))
+        }
+        #[inline(always)]
+        pub fn shl(self, n: u32) -> U4 {
+            U4(map(self.0, |a| a << n))
+        }
+        #[inline(always)]
+        pub fn shr(self, n: u32) -> U4 {
+            U4(map(self.0, |a| a >> n))
+        }
+        #[inline(always)]
+        pub fn select(self, a: U4, b: U4) -> U4 {
+            U4([0, 1, 2, 3].map(|k| (a.0[k] & self.0[k]) | (b.0[k] & !self.0[k])))
+        }
+        #[inline(always)]
+        pub fn select_f(self, a: F4, b: F4) -> F4 {
+            self.select(a.bits(), b.bits()).as_f32()
+        }
+        #[inline(always)]
+        pub fn any(self) -> bool {
+            self.0.iter().any(|&a| a != 0)
+        }
+        #[inline(always)]
+        pub fn bitmask(self) -> u32 {
+            (0..4).map(|k| (self.0[k] >> 31) << k).sum()
+        }
+        #[inline(always)]
+        pub fn to_f32(self) -> F4 {
+            F4(map(self.0, |a| a as f32))
+        }
+        #[inline(always)]
+        pub fn as_f32(self) -> F4 {
+            F4(map(self.0, f32::from_bits))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_max_keep_the_first_operand_on_nan_and_ties() {
+        let a = F4::load(&[f32::NAN, 2.0, -0.0, 5.0]);
+        let b = F4::splat(0.0);
+        let lo = a.min(b).lanes();
+        let hi = a.max(b).lanes();
+        assert!(lo[0].is_nan() && hi[0].is_nan());
+        assert_eq!((lo[1], hi[1]), (0.0, 2.0));
+        assert_eq!(lo[2].to_bits(), (-0.0f32).to_bits());
+        assert_eq!((lo[3], hi[3]), (0.0, 5.0));
+    }
+
+    #[test]
+    fn masks_select_and_count() {
+        let m = F4::load(&[1.0, 5.0, 3.0, 0.0]).ge(F4::splat(3.0));
+        assert_eq!(m.bitmask(), 0b0110);
+        assert!(m.any() && !m.and(m.not()).any());
+        let s = m.select(U4::splat(7), U4::new(1, 2, 3, 4)).lanes();
+        assert_eq!(s, [1, 7, 7, 4]);
+        assert_eq!(U4::splat(3).sub(m).lanes(), [3, 4, 4, 3]);
+        assert_eq!(
+            U4::new(1, 2, 3, u32::MAX).to_f32().lanes(),
+            [1.0, 2.0, 3.0, 4294967296.0]
+        );
+    }
+}
