@@ -180,6 +180,28 @@ mod imp {
         pub fn as_f32(self) -> F4 {
             F4(self.0)
         }
+        /// The 4 × 4 matrix of rows `m` transposed.
+        #[inline(always)]
+        pub fn transpose([a, b, c, d]: [U4; 4]) -> [U4; 4] {
+            let t0 = i32x4_shuffle::<0, 4, 1, 5>(a.0, b.0);
+            let t1 = i32x4_shuffle::<2, 6, 3, 7>(a.0, b.0);
+            let t2 = i32x4_shuffle::<0, 4, 1, 5>(c.0, d.0);
+            let t3 = i32x4_shuffle::<2, 6, 3, 7>(c.0, d.0);
+            [
+                U4(i32x4_shuffle::<0, 1, 4, 5>(t0, t2)),
+                U4(i32x4_shuffle::<2, 3, 6, 7>(t0, t2)),
+                U4(i32x4_shuffle::<0, 1, 4, 5>(t1, t3)),
+                U4(i32x4_shuffle::<2, 3, 6, 7>(t1, t3)),
+            ]
+        }
+        /// The even and the odd lanes of `a` then `b`.
+        #[inline(always)]
+        pub fn deinterleave(a: U4, b: U4) -> [U4; 2] {
+            [
+                U4(i32x4_shuffle::<0, 2, 4, 6>(a.0, b.0)),
+                U4(i32x4_shuffle::<1, 3, 5, 7>(a.0, b.0)),
+            ]
+        }
     }
 }
 
@@ -337,6 +359,15 @@ mod imp {
         #[inline(always)]
         pub fn as_f32(self) -> F4 {
             F4(map(self.0, f32::from_bits))
+        }
+        #[inline(always)]
+        pub fn transpose(m: [U4; 4]) -> [U4; 4] {
+            [0, 1, 2, 3].map(|c| U4([0, 1, 2, 3].map(|r| m[r].0[c])))
+        }
+        #[inline(always)]
+        pub fn deinterleave(a: U4, b: U4) -> [U4; 2] {
+            let (a, b) = (a.0, b.0);
+            [U4([a[0], a[2], b[0], b[2]]), U4([a[1], a[3], b[1], b[3]])]
         }
     }
 }

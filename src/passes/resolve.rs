@@ -207,13 +207,34 @@ pub fn add(
             }
             return Ok(());
         }
-        let norm = 1.0 / (f * f) as f32;
+        // Premultiplied by coverage × opacity.
+        let k = 1.0 / (f * f) as f32 * params.opacity;
+        // 4×4 samples: four pixels summed at once, in lanes (at 2×2 the
+        // lanes cost more than they save: 32.8 → 37.0 M on the bunny).
+        let in_lanes = if f == 4 { w / 4 * 4 } else { 0 };
         for py in 0..t.h as usize {
             let (px_row, mut lum) = rows.row(py);
             if blank {
                 continue;
             }
-            for px in 0..w {
+            let mut finish = |px: usize, (cr, cg, cb, n): (f32, f32, f32, u32)| {
+                if n > 0 {
+                    let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, n as f32 * k);
+                    put(
+                        px_row,
+                        &mut lum,
+                        px,
+                        params.over_background([cr, cg, cb, ca], encode),
+                    );
+                }
+            };
+            for p0 in (0..in_lanes).step_by(4) {
+                let sums = sum_four(f, ids, [r, g, b], (py * f) * sw + p0 * f, sw);
+                for (p, s) in sums.into_iter().enumerate() {
+                    finish(p0 + p, s);
+                }
+            }
+            for px in in_lanes..w {
                 // Sum the covered samples (uncovered ones hold no colour).
                 let (mut cr, mut cg, mut cb, mut n) = (0.0f32, 0.0f32, 0.0f32, 0u32);
                 for sy in 0..f {
@@ -229,18 +250,7 @@ pub fn add(
                         }
                     }
                 }
-                if n == 0 {
-                    continue;
-                }
-                // Premultiplied by coverage × opacity.
-                let k = norm * params.opacity;
-                let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, n as f32 * k);
-                put(
-                    px_row,
-                    &mut lum,
-                    px,
-                    params.over_background([cr, cg, cb, ca], encode),
-                );
+                finish(px, (cr, cg, cb, n));
             }
         }
         Ok(())
@@ -249,6 +259,71 @@ pub fn add(
         rgba,
         luma: luma_plane,
     }
+}
+
+/// The sums of the covered samples' clamped colours, and their count, of
+/// four neighbouring pixels of `f` × `f` samples (`f` 2 or 4), the first
+/// sample at `base`, rows `stride` apart: a lane per pixel, each summed in
+/// the order of the one-pixel loop (row by row, left to right), so the sums
+/// are the same to the bit. The samples of a row come as `f` vectors, one
+/// per pixel, turned into one per sample column (a transpose). Took the
+/// default bunny's resolve at `antialias: 4` from 68.0 M to 52.3 M fuel.
+#[inline(always)]
+fn sum_four(
+    f: usize,
+    ids: &[u32],
+    chans: [&[f32]; 3],
+    base: usize,
+    stride: usize,
+) -> [(f32, f32, f32, u32); 4] {
+    let none = U4::splat(NONE);
+    let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+    let mut acc = [zero; 3];
+    let mut n = U4::splat(0);
+    let id_at = |i: usize| {
+        ids.get(i..i + 4)
+            .and_then(|s| s.try_into().ok())
+            .map(U4::load)
+    };
+    for sy in 0..f {
+        let at = base + sy * stride;
+        let Some(id) = columns(f, id_at, at) else {
+            continue;
+        };
+        let mut cols = [[zero; 4]; 3];
+        for (c, chan) in chans.iter().enumerate() {
+            let load = |i: usize| {
+                chan.get(i..i + 4)
+                    .and_then(|s| <&[f32; 4]>::try_from(s).ok())
+                    .map(|s| F4::load(s).bits())
+            };
+            if let Some(col) = columns(f, load, at) {
+                cols[c] = col.map(U4::as_f32);
+            }
+        }
+        for sx in 0..f {
+            let covered = id[sx].eq(none).not();
+            n = n.sub(covered);
+            for c in 0..3 {
+                let v = cols[c][sx].max(zero).min(one);
+                acc[c] = acc[c].add(covered.select_f(v, zero));
+            }
+        }
+    }
+    let ([r, g, b], n) = (acc.map(F4::lanes), n.lanes());
+    [0, 1, 2, 3].map(|p| (r[p], g[p], b[p], n[p]))
+}
+
+/// One row's samples of four pixels (`f` = 2 or 4 each, from `at`) as
+/// sample columns: lanes = pixels.
+#[inline(always)]
+fn columns(f: usize, load: impl Fn(usize) -> Option<U4>, at: usize) -> Option<[U4; 4]> {
+    Some(if f == 4 {
+        U4::transpose([load(at)?, load(at + 4)?, load(at + 8)?, load(at + 12)?])
+    } else {
+        let [even, odd] = U4::deinterleave(load(at)?, load(at + 4)?);
+        [even, odd, even, odd]
+    })
 }
 
 /// One row of an opaque model at one sample per pixel, sRGB-encoded, over a
