@@ -112,7 +112,8 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
 }
 
 /// Plain comparisons: lumas are never NaN, and `f32::max` pays for NaN
-/// handling (5.7 M of FXAA's 19.7 M native instructions on the bunny).
+/// handling (5.7 M of FXAA's 19.7 M native instructions on the bunny; in
+/// wasm a call to `fmaxf`, three per filtered pixel: 5.2 → 5.1 M fuel on the default bunny).
 #[inline]
 fn max(a: f32, b: f32) -> f32 {
     if a > b {
@@ -245,7 +246,7 @@ impl Image<'_> {
         let hi = max(max(max(m, n), max(s, e)), wl);
         let lo = min(min(min(m, n), min(s, e)), wl);
         let range = hi - lo;
-        if range < EDGE_MIN.max(hi * EDGE_REL) {
+        if range < max(EDGE_MIN, hi * EDGE_REL) {
             return self.get(x, y);
         }
         let (nw, ne, sw, se) = if x > 0 && y > 0 && x < self.w - 1 && y < self.h - 1 {
@@ -278,7 +279,7 @@ impl Image<'_> {
         let (l1, l2) = if horizontal { (n, s) } else { (wl, e) };
         let (g1, g2) = ((l1 - m).abs(), (l2 - m).abs());
         let (step, l_side) = if g1 >= g2 { (-1i32, l1) } else { (1i32, l2) };
-        let gradient = g1.max(g2) * 0.25;
+        let gradient = max(g1, g2) * 0.25;
         let edge_luma = 0.5 * (m + l_side);
 
         // Walk along the edge, sampling half-way between this row and the
@@ -331,7 +332,7 @@ impl Image<'_> {
         } else {
             0.0
         };
-        let offset = edge_offset.max(sub).clamp(0.0, 1.0);
+        let offset = max(edge_offset, sub).clamp(0.0, 1.0);
         if offset <= 0.0 {
             return self.get(x, y);
         }
