@@ -235,22 +235,14 @@ pub fn add(
                 }
             }
             for px in in_lanes..w {
-                // Sum the covered samples (uncovered ones hold no colour).
-                let (mut cr, mut cg, mut cb, mut n) = (0.0f32, 0.0f32, 0.0f32, 0u32);
-                for sy in 0..f {
-                    let base = (py * f + sy) * sw + px * f;
-                    for i in base..base + f {
-                        if ids[i] != NONE {
-                            // Each sample is clamped before averaging: an
-                            // HDR highlight is white, not a blown-out smear.
-                            cr += r[i].clamp(0.0, 1.0);
-                            cg += g[i].clamp(0.0, 1.0);
-                            cb += b[i].clamp(0.0, 1.0);
-                            n += 1;
-                        }
-                    }
-                }
-                finish(px, (cr, cg, cb, n));
+                let base = py * f * sw + px * f;
+                // 2×2 with the factor a constant (the loops unrolled).
+                let sum = if f == 2 {
+                    sum_one(2, ids, [r, g, b], base, sw)
+                } else {
+                    sum_one(f, ids, [r, g, b], base, sw)
+                };
+                finish(px, sum);
             }
         }
         Ok(())
@@ -312,6 +304,34 @@ fn sum_four(
     }
     let ([r, g, b], n) = (acc.map(F4::lanes), n.lanes());
     [0, 1, 2, 3].map(|p| (r[p], g[p], b[p], n[p]))
+}
+
+/// The sums of the covered samples' clamped colours, and their count, of
+/// one pixel of `f` × `f` samples from `base`, rows `stride` apart.
+#[inline(always)]
+fn sum_one(
+    f: usize,
+    ids: &[u32],
+    [r, g, b]: [&[f32]; 3],
+    base: usize,
+    stride: usize,
+) -> (f32, f32, f32, u32) {
+    // Uncovered samples hold no colour.
+    let (mut cr, mut cg, mut cb, mut n) = (0.0f32, 0.0f32, 0.0f32, 0u32);
+    for sy in 0..f {
+        let at = base + sy * stride;
+        for i in at..at + f {
+            if ids[i] != NONE {
+                // Each sample is clamped before averaging: an HDR
+                // highlight is white, not a blown-out smear.
+                cr += r[i].clamp(0.0, 1.0);
+                cg += g[i].clamp(0.0, 1.0);
+                cb += b[i].clamp(0.0, 1.0);
+                n += 1;
+            }
+        }
+    }
+    (cr, cg, cb, n)
 }
 
 /// One row's samples of four pixels (`f` = 2 or 4 each, from `at`) as
