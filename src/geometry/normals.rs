@@ -75,19 +75,20 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
         }
     }
 
-    // Corner angle weights.
-    let angle = |f: usize, k: usize| -> f32 {
-        let t = faces[f];
-        let p = |i: usize| Vec3::from_array(mesh.positions[t[i] as usize]);
-        let (a, b, c) = (p(k), p((k + 1) % 3), p((k + 2) % 3));
-        let (u, w) = ((b - a).normalize_or_zero(), (c - a).normalize_or_zero());
-        acos_approx(u.dot(w).clamp(-1.0, 1.0))
-    };
+    // Corner angle weights, from each face's three unit edge vectors (three
+    // square roots a face instead of six).
     let mut weight = vec![0f32; faces.len() * 3];
-    for f in 0..faces.len() {
-        for k in 0..3 {
-            weight[f * 3 + k] = angle(f, k);
-        }
+    for (f, t) in faces.iter().enumerate() {
+        let [a, b, c] = t.map(|i| Vec3::from_array(mesh.positions[i as usize]));
+        let (ab, bc, ca) = (
+            (b - a).normalize_or_zero(),
+            (c - b).normalize_or_zero(),
+            (a - c).normalize_or_zero(),
+        );
+        // The angle at a corner is between the two edges leaving it.
+        weight[f * 3] = acos_approx((-ca).dot(ab).clamp(-1.0, 1.0));
+        weight[f * 3 + 1] = acos_approx((-ab).dot(bc).clamp(-1.0, 1.0));
+        weight[f * 3 + 2] = acos_approx((-bc).dot(ca).clamp(-1.0, 1.0));
     }
 
     let cos_crease = libm::cosf(crease_degrees.to_radians());
@@ -98,7 +99,7 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
     // 7.7 M to 2.5 M native instructions (callgrind).
     let cos_half = libm::cosf(crease_degrees.to_radians() * 0.5);
     let mut out = CornerNormals {
-        normals: Vec::new(),
+        normals: Vec::with_capacity(nv),
         corners: vec![[0; 3]; faces.len()],
     };
     // Per vertex, the normals emitted so far (dedupe within the vertex).
