@@ -136,9 +136,7 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
             let mut pieces = crate::probe::within("svg visibility", || {
                 visibility::visible_pieces(&faces, opaque, opaque, w32, h32)
             });
-            crate::probe::within("svg fills", || {
-                emit_fills(&mut doc, &pieces, |f| fill_color(shade(&faces, f)), None)
-            });
+            emit_fills(&mut doc, &pieces, |f| fill_color(shade(&faces, f)), None);
             if groups.alpha.is_some() {
                 // Translucent groups: each face minus the opaque surface in
                 // front of it, drawn back to front over the opaque layer.
@@ -154,11 +152,17 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
         RenderMode::XRay => {
             // Back faces opaque (the nearest one), then every front face in
             // front of them, translucent.
-            let faces = project::project(mesh, view_proj, w32, h32, flip, |_| true);
+            let faces = crate::probe::within("svg project", || {
+                project::project(mesh, view_proj, w32, h32, flip, |_| true)
+            });
             let away = faces.facing_away.clone();
-            let back = visibility::visible_pieces(&faces, |f| away[f], |f| away[f], w32, h32);
+            let back = crate::probe::within("svg visibility", || {
+                visibility::visible_pieces(&faces, |f| away[f], |f| away[f], w32, h32)
+            });
             emit_fills(&mut doc, &back, |f| fill_color(shade(&faces, f)), None);
-            let front = visibility::visible_pieces(&faces, |f| !away[f], |f| away[f], w32, h32);
+            let front = crate::probe::within("svg visibility", || {
+                visibility::visible_pieces(&faces, |f| !away[f], |f| away[f], w32, h32)
+            });
             emit_fills(
                 &mut doc,
                 &front,
@@ -168,7 +172,8 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
             lit = Some((faces, front));
         }
         RenderMode::Wireframe => {
-            let segs = edges::all_edges(mesh, view_proj, w32, h32);
+            let segs =
+                crate::probe::within("svg edges", || edges::all_edges(mesh, view_proj, w32, h32));
             let color = config.wireframe.color.unwrap_or(config.color);
             doc.lines(
                 line_color(color),
@@ -258,44 +263,64 @@ fn emit_fills(
 ) {
     let scale = GRID as f64;
     // (colour, snapped piece), grouped by colour in a deterministic order.
+    // Each stage over all faces at once: a probe mark per face cost more
+    // fuel than the stage it measured.
+    let keys: Vec<u32> = crate::probe::within("svg colour", || {
+        pieces
+            .iter()
+            .map(|(f, _)| {
+                let c = color(*f);
+                (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32
+            })
+            .collect()
+    });
     let mut items: Vec<(u32, Vec<Point>)> = Vec::new();
-    for (f, polys) in pieces {
-        let c = crate::probe::within("svg colour", || color(*f));
-        let key = (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32;
-        crate::probe::within("svg snap", || {
+    crate::probe::within("svg snap", || {
+        for ((_, polys), &key) in pieces.iter().zip(&keys) {
             for poly in polys {
                 if let Some(p) = merge::snap(poly, scale) {
                     items.push((key, p));
                 }
             }
-        });
-    }
+        }
+    });
     // Stable: pieces of one colour keep the faces' order.
     items.sort_by_key(|(k, _)| *k);
     if let Some(a) = translucent {
         doc.open_group(&format!(" fill-opacity=\"{}\"", round3(a)));
     }
-    let mut i = 0;
-    let mut polys: Vec<Vec<Point>> = Vec::new();
-    while i < items.len() {
-        let key = items[i].0;
-        polys.clear();
-        while i < items.len() && items[i].0 == key {
-            polys.push(std::mem::take(&mut items[i].1));
-            i += 1;
+    // Merged colour by colour, then outset, then written: one probe span
+    // per stage, not per colour.
+    let mut merged: Vec<(u32, Vec<Vec<Point>>)> = Vec::new();
+    crate::probe::within("svg merge", || {
+        let mut i = 0;
+        let mut polys: Vec<Vec<Point>> = Vec::new();
+        while i < items.len() {
+            let key = items[i].0;
+            polys.clear();
+            while i < items.len() && items[i].0 == key {
+                polys.push(std::mem::take(&mut items[i].1));
+                i += 1;
+            }
+            merged.push((key, merge::merge(&polys)));
         }
-        let mut loops = crate::probe::within("svg merge", || merge::merge(&polys));
-        if translucent.is_none() {
-            crate::probe::within("svg outset", || {
-                for lp in &mut loops {
+    });
+    if translucent.is_none() {
+        crate::probe::within("svg outset", || {
+            for (_, loops) in &mut merged {
+                for lp in loops.iter_mut() {
                     *lp = merge::outset(lp, OUTSET);
                 }
-            });
-        }
-        loops.retain(|l| l.len() >= 3);
-        let rgb = [(key >> 16) as u8, (key >> 8) as u8, key as u8];
-        crate::probe::within("svg write", || doc.fill(rgb, &loops));
+            }
+        });
     }
+    crate::probe::within("svg write", || {
+        for (key, loops) in &mut merged {
+            loops.retain(|l| l.len() >= 3);
+            let rgb = [(*key >> 16) as u8, (*key >> 8) as u8, *key as u8];
+            doc.fill(rgb, loops);
+        }
+    });
     if translucent.is_some() {
         doc.close_group();
     }

@@ -94,136 +94,258 @@ pub fn project(
     flip_winding: bool,
     keep: impl Fn(bool) -> bool,
 ) -> Faces {
-    let clip: Vec<DVec4> = mesh
+    let (w, h) = (width as f64, height as f64);
+    // Per vertex: clip position, outcode and, inside the view volume, the
+    // screen point and depth. A triangle whose three vertices are inside
+    // (nearly all of them) takes these as they are instead of going through
+    // the clipper and dividing per corner (bunny SVG: project 5.7 → M fuel).
+    let verts: Vec<Vert> = mesh
         .positions
         .iter()
-        .map(|p| view_proj * DVec4::new(p[0] as f64, p[1] as f64, p[2] as f64, 1.0))
+        .map(|p| {
+            let c = view_proj * DVec4::new(p[0] as f64, p[1] as f64, p[2] as f64, 1.0);
+            let code = (c.z < 0.0) as u8
+                | ((c.x > c.w) as u8) << 1
+                | ((c.x < -c.w) as u8) << 2
+                | ((c.y > c.w) as u8) << 3
+                | ((c.y < -c.w) as u8) << 4;
+            let finite = c.is_finite();
+            let (screen, z) = to_screen(c, w, h);
+            // `inside`: usable as is (no clipping, a finite screen point).
+            let inside = code == 0 && finite && screen[0].is_finite() && screen[1].is_finite();
+            Vert {
+                clip: c,
+                code: code | ((!finite) as u8) << 5,
+                inside,
+                screen,
+                z,
+            }
+        })
         .collect();
-    let (w, h) = (width as f64, height as f64);
     let mut faces = Faces {
         start: vec![0],
         ..Faces::default()
     };
-    let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
-    let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
-    let mut screen: Vec<[f64; 2]> = Vec::with_capacity(9);
-    let mut depth: Vec<f64> = Vec::with_capacity(9);
-    let planes: [fn(DVec4) -> f64; 5] = [
-        |p| p.z,
-        |p| p.w - p.x,
-        |p| p.w + p.x,
-        |p| p.w - p.y,
-        |p| p.w + p.y,
-    ];
+    let n_tri = mesh.indices.len();
+    faces.points.reserve(n_tri * 3);
+    faces.labels.reserve(n_tri * 3);
+    let mut clipper = Clipper::default();
     for (t, tri) in mesh.indices.iter().enumerate() {
-        let v = tri.map(|i| clip[i as usize]);
-        let code = |p: DVec4| {
-            (p.z < 0.0) as u8
-                | ((p.x > p.w) as u8) << 1
-                | ((p.x < -p.w) as u8) << 2
-                | ((p.y > p.w) as u8) << 3
-                | ((p.y < -p.w) as u8) << 4
-        };
-        let (c0, c1, c2) = (code(v[0]), code(v[1]), code(v[2]));
-        if c0 & c1 & c2 != 0 || !v.iter().all(|p| p.is_finite()) {
+        let v = tri.map(|i| &verts[i as usize]);
+        if !(v[0].inside & v[1].inside & v[2].inside) {
+            // All outside one plane (bits 0–4), or a vertex not finite (bit 5).
+            let (c0, c1, c2) = (v[0].code, v[1].code, v[2].code);
+            if (c0 & c1 & c2) & 31 == 0 && (c0 | c1 | c2) & 32 == 0 {
+                clipper.clip(&mut faces, v.map(|v| v.clip), t, w, h, flip_winding, &keep);
+            }
             continue;
         }
+        let mut sc = [v[0].screen, v[1].screen, v[2].screen];
+        // Culled here, before the call: wasmi charges a block's fuel on
+        // entry, so a test that returns early from a long function pays
+        // for the whole function (measured: an empty early-out loop over
+        // the bunny's triangles cost 480 fuel a triangle with the clipper
+        // inlined into it).
+        let a = area2(&sc);
+        if !(a.abs() > 1e-9) || !keep((a > 0.0) != flip_winding) {
+            continue;
+        }
+        let mut dp = [v[0].z, v[1].z, v[2].z];
+        push_face(&mut faces, &mut sc, &mut dp, &[0, 1, 2], a, t, flip_winding);
+    }
+    faces
+}
+
+/// Scratch of the near- and side-plane clipper, for the triangles that
+/// cross the view volume's boundary.
+#[derive(Default)]
+struct Clipper {
+    poly: Vec<ClipVert>,
+    tmp: Vec<ClipVert>,
+    screen: Vec<[f64; 2]>,
+    depth: Vec<f64>,
+    labels: Vec<u8>,
+}
+
+impl Clipper {
+    /// Clip triangle `t` (clip-space corners `v`) to the view volume and
+    /// add what is left to `faces`. Out of line: rare, and long.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn clip(
+        &mut self,
+        faces: &mut Faces,
+        v: [DVec4; 3],
+        t: usize,
+        w: f64,
+        h: f64,
+        flip_winding: bool,
+        keep: &impl Fn(bool) -> bool,
+    ) {
+        let planes: [fn(DVec4) -> f64; 5] = [
+            |p| p.z,
+            |p| p.w - p.x,
+            |p| p.w + p.x,
+            |p| p.w - p.y,
+            |p| p.w + p.y,
+        ];
+        let (poly, tmp) = (&mut self.poly, &mut self.tmp);
         poly.clear();
         poly.extend((0..3).map(|k| ClipVert {
             p: v[k],
             label: k as u8,
         }));
-        if c0 | c1 | c2 != 0 {
-            for plane in planes {
-                clip_polygon(&poly, &mut tmp, plane);
-                std::mem::swap(&mut poly, &mut tmp);
-                if poly.len() < 3 {
-                    break;
-                }
-            }
+        for plane in planes {
+            clip_polygon(poly, tmp, plane);
+            std::mem::swap(poly, tmp);
             if poly.len() < 3 {
-                continue;
+                return;
             }
         }
-        screen.clear();
-        depth.clear();
-        for c in &poly {
+        self.screen.clear();
+        self.depth.clear();
+        for c in poly.iter() {
             // z ≥ 0 and |x|, |y| ≤ w after clipping: w > 0 unless the
             // vertex is the eye itself, which the finite check drops.
-            let iw = 1.0 / c.p.w;
-            screen.push([(c.p.x * iw * 0.5 + 0.5) * w, (0.5 - c.p.y * iw * 0.5) * h]);
-            depth.push(c.p.z * iw);
+            let (p, z) = to_screen(c.p, w, h);
+            self.screen.push(p);
+            self.depth.push(z);
         }
-        if !screen.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
-            continue;
+        if !self
+            .screen
+            .iter()
+            .all(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            return;
         }
-        // Screen y points down: a triangle counter-clockwise in NDC (its
-        // wound normal towards the viewer) has a negative area here.
-        let a = area2(&screen);
-        if !(a.abs() > 1e-9) {
-            continue;
+        let a = area2(&self.screen);
+        if !(a.abs() > 1e-9) || !keep((a > 0.0) != flip_winding) {
+            return;
         }
-        let back = a > 0.0;
-        let facing_away = back != flip_winding;
-        if !keep(facing_away) {
-            continue;
-        }
-        let n = screen.len();
-        if a < 0.0 {
-            // Reverse to positive area; the edge starting at new vertex j
-            // is the old edge starting at old vertex n − 2 − j.
-            screen.reverse();
-            depth.reverse();
-            faces
-                .labels
-                .extend((0..n).map(|j| poly[(2 * n - 2 - j) % n].label));
-        } else {
-            faces.labels.extend(poly.iter().map(|c| c.label));
-        }
-        // The depth plane through the fan triangle of largest area (all
-        // vertices lie on the face's plane; the largest triangle is the
-        // best conditioned).
-        let (mut best, mut best_area) = (1, 0.0);
-        for k in 1..n - 1 {
-            let ar = area2(&[screen[0], screen[k], screen[k + 1]]).abs();
-            if ar > best_area {
-                (best, best_area) = (k, ar);
-            }
-        }
-        let (p0, p1, p2) = (screen[0], screen[best], screen[best + 1]);
-        let (z0, z1, z2) = (depth[0], depth[best], depth[best + 1]);
-        let (ux, uy, uz) = (p1[0] - p0[0], p1[1] - p0[1], z1 - z0);
-        let (vx, vy, vz) = (p2[0] - p0[0], p2[1] - p0[1], z2 - z0);
-        let det = ux * vy - uy * vx;
-        let dzdx = (uz * vy - vz * uy) / det;
-        let dzdy = (vz * ux - uz * vx) / det;
-        let c = z0 - dzdx * p0[0] - dzdy * p0[1];
-        let mut bb = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        let mut zr = [f64::INFINITY, f64::NEG_INFINITY];
-        for (p, z) in screen.iter().zip(&depth) {
-            bb = [
-                bb[0].min(p[0]),
-                bb[1].min(p[1]),
-                bb[2].max(p[0]),
-                bb[3].max(p[1]),
-            ];
-            zr = [zr[0].min(*z), zr[1].max(*z)];
-        }
-        faces.points.extend_from_slice(&screen);
-        faces.start.push(faces.points.len() as u32);
-        faces.plane.push([dzdx, dzdy, c]);
-        faces.zrange.push(zr);
-        faces.bbox.push(bb);
-        faces.source.push(t as u32);
-        faces.back.push(back);
-        faces.facing_away.push(facing_away);
+        self.labels.clear();
+        self.labels.extend(poly.iter().map(|c| c.label));
+        push_face(
+            faces,
+            &mut self.screen,
+            &mut self.depth,
+            &self.labels,
+            a,
+            t,
+            flip_winding,
+        );
     }
-    faces
+}
+
+/// A mesh vertex in clip space (see [`project`]).
+struct Vert {
+    clip: DVec4,
+    /// Outcode: bit 0 behind the near plane, 1–4 outside a side, 5 not finite.
+    code: u8,
+    inside: bool,
+    screen: [f64; 2],
+    z: f64,
+}
+
+/// Pixel position (y down) and NDC depth of a clip-space point.
+#[inline(always)]
+fn to_screen(c: DVec4, w: f64, h: f64) -> ([f64; 2], f64) {
+    let iw = 1.0 / c.w;
+    (
+        [(c.x * iw * 0.5 + 0.5) * w, (0.5 - c.y * iw * 0.5) * h],
+        c.z * iw,
+    )
+}
+
+/// Add the screen polygon of triangle `t` (its points, depths, edge
+/// labels and `area2` `a`, not degenerate, not culled) to `faces`, wound to
+/// positive area.
+fn push_face(
+    faces: &mut Faces,
+    screen: &mut [[f64; 2]],
+    depth: &mut [f64],
+    labels: &[u8],
+    a: f64,
+    t: usize,
+    flip_winding: bool,
+) {
+    // Screen y points down: a triangle counter-clockwise in NDC (its
+    // wound normal towards the viewer) has a negative area here.
+    let back = a > 0.0;
+    let facing_away = back != flip_winding;
+    let n = screen.len();
+    if a < 0.0 {
+        // Reverse to positive area; the edge starting at new vertex j
+        // is the old edge starting at old vertex n − 2 − j.
+        screen.reverse();
+        depth.reverse();
+        faces
+            .labels
+            .extend((0..n).map(|j| labels[(2 * n - 2 - j) % n]));
+    } else {
+        faces.labels.extend_from_slice(labels);
+    }
+    // The depth plane through the fan triangle of largest area (all
+    // vertices lie on the face's plane; the largest triangle is the
+    // best conditioned).
+    let (mut best, mut best_area) = (1, 0.0);
+    for k in 1..n - 1 {
+        let ar = area2(&[screen[0], screen[k], screen[k + 1]]).abs();
+        if ar > best_area {
+            (best, best_area) = (k, ar);
+        }
+    }
+    let (p0, p1, p2) = (screen[0], screen[best], screen[best + 1]);
+    let (z0, z1, z2) = (depth[0], depth[best], depth[best + 1]);
+    let (ux, uy, uz) = (p1[0] - p0[0], p1[1] - p0[1], z1 - z0);
+    let (vx, vy, vz) = (p2[0] - p0[0], p2[1] - p0[1], z2 - z0);
+    let det = ux * vy - uy * vx;
+    let dzdx = (uz * vy - vz * uy) / det;
+    let dzdy = (vz * ux - uz * vx) / det;
+    let c = z0 - dzdx * p0[0] - dzdy * p0[1];
+    let mut bb = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut zr = [f64::INFINITY, f64::NEG_INFINITY];
+    for (p, &z) in screen.iter().zip(depth.iter()) {
+        bb = [
+            min(bb[0], p[0]),
+            min(bb[1], p[1]),
+            max(bb[2], p[0]),
+            max(bb[3], p[1]),
+        ];
+        zr = [min(zr[0], z), max(zr[1], z)];
+    }
+    faces.points.extend_from_slice(screen);
+    faces.start.push(faces.points.len() as u32);
+    faces.plane.push([dzdx, dzdy, c]);
+    faces.zrange.push(zr);
+    faces.bbox.push(bb);
+    faces.source.push(t as u32);
+    faces.back.push(back);
+    faces.facing_away.push(facing_away);
+}
+
+/// `f64::min`/`max` are `fmin`/`fmax` calls in wasm; a compare-and-select
+/// is one instruction (equal for the finite values here).
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
 }
 
 /// One Sutherland–Hodgman step: keep the part of `src` where `dist ≥ 0`.
