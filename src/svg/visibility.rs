@@ -47,53 +47,196 @@ pub fn visible_pieces(
     width: u32,
     height: u32,
 ) -> Vec<(usize, Vec<Poly>)> {
-    let grid = Grid::new(faces, &occludes, width, height);
-    let mut stamp = vec![u32::MAX; faces.len()];
+    let n = faces.len();
+    // Bit 0: drawn, bit 1: occludes.
+    let role: Vec<u8> = (0..n)
+        .map(|f| drawn(f) as u8 | (occludes(f) as u8) << 1)
+        .collect();
+    let lines = EdgeLines::new(faces);
+    let grid = Grid::new(faces, &|f| role[f] != 0, width, height);
+    // Every pair of faces whose boxes overlap, once (in the cell where the
+    // overlap of their boxes begins), tested both ways at once with the
+    // cheap tests (depth range, depth planes, a separating edge): the
+    // survivors, as (hidden face, occluder). Per face, the grid scan with
+    // a stamp per face cost 6.1 M fuel for the bunny and the cheap tests
+    // inside `occluder` 7.7 M; pair by pair they cost → M.
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for cy in 0..grid.ny {
+        for cx in 0..grid.nx {
+            let items = grid.cell(cx, cy);
+            for (k, &i) in items.iter().enumerate() {
+                let i = i as usize;
+                let bi = faces.bbox[i];
+                let ci = grid.lo[i];
+                for &j in &items[k + 1..] {
+                    let j = j as usize;
+                    let bj = faces.bbox[j];
+                    if bj[0] >= bi[2] || bj[2] <= bi[0] || bj[1] >= bi[3] || bj[3] <= bi[1] {
+                        continue;
+                    }
+                    let cj = grid.lo[j];
+                    if ci[0].max(cj[0]) != cx as u32 || ci[1].max(cj[1]) != cy as u32 {
+                        continue;
+                    }
+                    pair(faces, &lines, &role, i, j, &mut pairs);
+                }
+            }
+        }
+    }
+    // Grouped by hidden face, nearest occluder first (the depth range's
+    // near end, then the index): a face hidden early stops early.
+    let mut start = vec![0u32; n + 1];
+    for &(t, _) in &pairs {
+        start[t as usize + 1] += 1;
+    }
+    for f in 0..n {
+        start[f + 1] += start[f];
+    }
+    let mut fill = start.clone();
+    let mut occ = vec![0u32; pairs.len()];
+    for &(t, u) in &pairs {
+        occ[fill[t as usize] as usize] = u;
+        fill[t as usize] += 1;
+    }
     let mut out = Vec::new();
-    let mut cand: Vec<(f64, u32)> = Vec::new();
     let mut scratch = Scratch::default();
-    for t in 0..faces.len() {
-        if !drawn(t) {
+    for t in 0..n {
+        if role[t] & 1 == 0 {
             continue;
         }
-        let tb = faces.bbox[t];
-        let tz = faces.zrange[t];
-        cand.clear();
-        grid.for_cells(tb, |cell| {
-            for &u in cell {
-                let ui = u as usize;
-                if ui == t || stamp[ui] == t as u32 {
-                    continue;
-                }
-                stamp[ui] = t as u32;
-                let ub = faces.bbox[ui];
-                // Disjoint boxes, or U entirely behind T: no occlusion.
-                if ub[0] >= tb[2] || ub[2] <= tb[0] || ub[1] >= tb[3] || ub[3] <= tb[1] {
-                    continue;
-                }
-                if faces.zrange[ui][0] > tz[1] {
-                    continue;
-                }
-                cand.push((faces.zrange[ui][0], u));
-            }
-        });
-        // Nearest first: a face hidden early stops early.
-        cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut pieces: Vec<Poly> = vec![Poly::from_slice(faces.polygon(t))];
-        for &(_, u) in &cand {
-            if !occluder(faces, t, u as usize, &mut scratch) {
-                continue;
-            }
-            subtract(&mut pieces, &mut scratch);
-            if pieces.is_empty() {
-                break;
-            }
+        let cand = &mut occ[start[t] as usize..start[t + 1] as usize];
+        if cand.is_empty() {
+            out.push((t, vec![Poly::from_slice(faces.polygon(t))]));
+            continue;
         }
-        if !pieces.is_empty() {
+        cand.sort_unstable_by(|&a, &b| {
+            faces.zrange[a as usize][0]
+                .total_cmp(&faces.zrange[b as usize][0])
+                .then(a.cmp(&b))
+        });
+        if let Some(pieces) = hide(faces, t, cand, &mut scratch) {
             out.push((t, pieces));
         }
     }
     out
+}
+
+/// Faces `i` and `j` overlap in their boxes: record which may hide which,
+/// as (hidden, occluder), by the cheap tests of [`may_hide`] and a
+/// separating edge.
+#[inline(never)]
+fn pair(
+    faces: &Faces,
+    lines: &EdgeLines,
+    role: &[u8],
+    i: usize,
+    j: usize,
+    pairs: &mut Vec<(u32, u32)>,
+) {
+    let (ri, rj) = (role[i], role[j]);
+    let j_hides_i = ri & 1 != 0 && rj & 2 != 0 && may_hide(faces, i, j);
+    let i_hides_j = rj & 1 != 0 && ri & 2 != 0 && may_hide(faces, j, i);
+    if !(j_hides_i || i_hides_j) {
+        return;
+    }
+    // Interiors that a separating axis keeps apart (faces sharing an edge
+    // or a vertex) do not overlap.
+    let (pi, pj) = (faces.polygon(i), faces.polygon(j));
+    if lines.separated(faces, i, pj) || lines.separated(faces, j, pi) {
+        return;
+    }
+    if j_hides_i {
+        pairs.push((i as u32, j as u32));
+    }
+    if i_hides_j {
+        pairs.push((j as u32, i as u32));
+    }
+}
+
+/// Whether `u` may hide part of `t` by depth: somewhere on U nearer than
+/// T's plane. Most neighbours of a face (curving away behind its plane)
+/// fail here.
+#[inline(always)]
+fn may_hide(faces: &Faces, t: usize, u: usize) -> bool {
+    // U entirely behind T's depth range: no occlusion.
+    if faces.zrange[u][0] > faces.zrange[t][1] {
+        return false;
+    }
+    let (lo, hi) = depth_gap(faces, t, u);
+    let coplanar = hi.abs() < DEPTH_EPS && lo.abs() < DEPTH_EPS;
+    if coplanar {
+        return u < t;
+    }
+    // d ≥ 0 at every vertex of U: so on all of U.
+    !(lo >= -DEPTH_EPS)
+}
+
+/// The range of d = z_U − z_T over U's vertices (d is affine: U hides T
+/// where d < 0).
+#[inline(always)]
+fn depth_gap(faces: &Faces, t: usize, u: usize) -> (f64, f64) {
+    let (pu, pt) = (faces.plane[u], faces.plane[t]);
+    let (da, db, dc) = (pu[0] - pt[0], pu[1] - pt[1], pu[2] - pt[2]);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in faces.polygon(u) {
+        let v = da * p[0] + db * p[1] + dc;
+        lo = min(lo, v);
+        hi = max(hi, v);
+    }
+    (lo, hi)
+}
+
+/// Face `t` minus what its occluder candidates `cand` (in order) hide of
+/// it; `None` if nothing is left.
+#[inline(never)]
+fn hide(faces: &Faces, t: usize, cand: &[u32], scratch: &mut Scratch) -> Option<Vec<Poly>> {
+    let mut pieces: Vec<Poly> = vec![Poly::from_slice(faces.polygon(t))];
+    for &u in cand {
+        if !occluder(faces, t, u as usize, scratch) {
+            continue;
+        }
+        subtract(&mut pieces, scratch);
+        if pieces.is_empty() {
+            return None;
+        }
+    }
+    Some(pieces)
+}
+
+/// Per polygon vertex k of every face, the line of the edge from vertex
+/// k − 1 to vertex k (the order the clips and tests walk the edges in) as
+/// [a, b, c, tolerance], see [`edge_line`].
+struct EdgeLines {
+    lines: Vec<[f64; 4]>,
+}
+
+impl EdgeLines {
+    fn new(faces: &Faces) -> EdgeLines {
+        let mut lines = Vec::with_capacity(faces.points.len());
+        for f in 0..faces.len() {
+            let poly = faces.polygon(f);
+            let mut p = poly[poly.len() - 1];
+            for &q in poly {
+                let (a, b, c) = edge_line(p, q);
+                lines.push([a, b, c, EDGE_EPS * (a.abs() + b.abs())]);
+                p = q;
+            }
+        }
+        EdgeLines { lines }
+    }
+
+    fn of<'a>(&'a self, faces: &Faces, f: usize) -> &'a [[f64; 4]] {
+        &self.lines[faces.start[f] as usize..faces.start[f + 1] as usize]
+    }
+
+    /// Whether `poly` lies on the outside of some edge line of face `f`
+    /// (a separating axis of the two).
+    #[inline]
+    fn separated(&self, faces: &Faces, f: usize, poly: &[[f64; 2]]) -> bool {
+        self.of(faces, f)
+            .iter()
+            .any(|&[a, b, c, tol]| poly.iter().all(|r| a * r[0] + b * r[1] + c <= tol))
+    }
 }
 
 #[derive(Default)]
@@ -101,78 +244,30 @@ struct Scratch {
     /// The occluder found by [`occluder`].
     occ: Poly,
     a: Poly,
-    b: Poly,
     split_in: Poly,
     split_out: Poly,
     next: Vec<Poly>,
 }
 
-/// Whether `poly` lies on the outside of some edge line of convex `edges`
-/// (a separating axis of the two).
-#[inline]
-fn separated(edges: &[[f64; 2]], poly: &[[f64; 2]]) -> bool {
-    let mut p = edges[edges.len() - 1];
-    for &q in edges {
-        let (a, b, c) = edge_line(p, q);
-        let tol = EDGE_EPS * (a.abs() + b.abs());
-        if poly.iter().all(|r| a * r[0] + b * r[1] + c <= tol) {
-            return true;
-        }
-        p = q;
-    }
-    false
-}
-
-/// The part of face `t` that face `u` hides — U ∩ T where U is nearer —
-/// into `s.occ`; false if it has no area.
+/// What face `u` hides of the plane of face `t` — U where it is nearer,
+/// U ∩ {z_U < z_T} — into `s.occ`; false if it has no area. Not clipped
+/// to T: the pieces it is subtracted from lie in T, so the result is the
+/// same, and an occluder clipped to T had edges along T's that split each
+/// piece into slivers (bunny SVG: occluders and subtraction 11.2 → M
+/// fuel). [`pair`] has made the cheap tests.
 fn occluder(faces: &Faces, t: usize, u: usize, s: &mut Scratch) -> bool {
-    let (tp, up) = (faces.polygon(t), faces.polygon(u));
-    // d = z_U − z_T, affine: U hides T where d < 0. Where d ≥ 0 at every
-    // vertex of U it is so on all of U: no occlusion. Most neighbours of a
-    // face (curving away behind its plane) leave here, for 3 evaluations.
-    let (pu, pt) = (faces.plane[u], faces.plane[t]);
-    let (da, db, dc) = (pu[0] - pt[0], pu[1] - pt[1], pu[2] - pt[2]);
-    let d = |p: &[f64; 2]| da * p[0] + db * p[1] + dc;
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for p in up {
-        let v = d(p);
-        lo = min(lo, v);
-        hi = max(hi, v);
-    }
+    let up = faces.polygon(u);
+    let (lo, hi) = depth_gap(faces, t, u);
     let coplanar = hi.abs() < DEPTH_EPS && lo.abs() < DEPTH_EPS;
-    if coplanar && u > t {
-        return false;
-    }
-    if !coplanar && lo >= -DEPTH_EPS {
-        return false;
-    }
-    // Interiors that a separating axis keeps apart (faces sharing an edge
-    // or a vertex) do not overlap.
-    if separated(tp, up) || separated(up, tp) {
-        return false;
-    }
-    // U clipped to T's edges (T is convex with positive area).
-    s.a.clear();
-    s.a.extend_from_slice(up);
-    let mut p = tp[tp.len() - 1];
-    for &q in tp {
-        let (a, b, c) = edge_line(p, q);
-        clip_keep(&s.a, &mut s.b, a, b, c);
-        std::mem::swap(&mut s.a, &mut s.b);
-        if s.a.len() < 3 {
-            return false;
-        }
-        p = q;
-    }
-    if area2(&s.a) < AREA_EPS {
-        return false;
-    }
+    s.occ.clear();
     if coplanar || hi <= 0.0 {
-        std::mem::swap(&mut s.occ, &mut s.a);
+        s.occ.extend_from_slice(up);
         return true;
     }
+    let (pu, pt) = (faces.plane[u], faces.plane[t]);
+    let (da, db, dc) = (pu[0] - pt[0], pu[1] - pt[1], pu[2] - pt[2]);
     // Keep −d ≥ 0.
-    clip_keep(&s.a, &mut s.occ, -da, -db, -dc);
+    clip_keep(up, &mut s.occ, -da, -db, -dc);
     s.occ.len() >= 3 && area2(&s.occ) >= AREA_EPS
 }
 
@@ -206,6 +301,7 @@ fn clip_keep(src: &[[f64; 2]], dst: &mut Poly, a: f64, b: f64, c: f64) {
 
 /// Split convex `src` by the line a·x + b·y + c = 0 into the part ≥ 0
 /// (`inside`) and the part < 0 (`outside`), sharing the cut exactly.
+#[inline(never)]
 fn split(src: &[[f64; 2]], inside: &mut Poly, outside: &mut Poly, a: f64, b: f64, c: f64) {
     inside.clear();
     outside.clear();
@@ -250,24 +346,7 @@ fn subtract(pieces: &mut Vec<Poly>, s: &mut Scratch) {
             continue;
         }
         let mark = s.next.len();
-        s.a.clear();
-        s.a.extend_from_slice(&piece);
-        let mut overlaps = true;
-        let mut p = occ[occ.len() - 1];
-        for &q in &occ {
-            let (a, b, c) = edge_line(p, q);
-            split(&s.a, &mut s.split_in, &mut s.split_out, a, b, c);
-            if s.split_out.len() >= 3 && area2(&s.split_out) >= AREA_EPS {
-                s.next.push(s.split_out.clone());
-            }
-            std::mem::swap(&mut s.a, &mut s.split_in);
-            if s.a.len() < 3 || area2(&s.a) < AREA_EPS {
-                overlaps = false;
-                break;
-            }
-            p = q;
-        }
-        if !overlaps {
+        if !cut(&piece, &occ, s) {
             // The occluder does not overlap the piece: keep it whole
             // rather than as fragments.
             s.next.truncate(mark);
@@ -276,6 +355,46 @@ fn subtract(pieces: &mut Vec<Poly>, s: &mut Scratch) {
     }
     std::mem::swap(pieces, &mut s.next);
     s.occ = occ;
+}
+
+/// Cut convex `piece` along the edge lines of convex `occ`: the parts
+/// outside go to `s.next`, the part inside is dropped. False if the two
+/// do not overlap (with area). An edge line that leaves every vertex on
+/// its inside (or within [`EDGE_EPS`] of it) cuts nothing and is skipped
+/// without copying: most of an occluder's edges miss a given piece.
+#[inline(never)]
+fn cut(piece: &[[f64; 2]], occ: &[[f64; 2]], s: &mut Scratch) -> bool {
+    // The part still inside: `piece` itself until the first cut, then `s.a`.
+    let mut cut_yet = false;
+    let mut p = occ[occ.len() - 1];
+    for &q in occ {
+        let (a, b, c) = edge_line(p, q);
+        p = q;
+        let tol = EDGE_EPS * (a.abs() + b.abs());
+        let cur: &[[f64; 2]] = if cut_yet { &s.a } else { piece };
+        let (mut inside, mut outside) = (false, false);
+        for r in cur {
+            let d = a * r[0] + b * r[1] + c;
+            inside |= d > tol;
+            outside |= d < -tol;
+        }
+        if !outside {
+            continue;
+        }
+        if !inside {
+            return false;
+        }
+        split(cur, &mut s.split_in, &mut s.split_out, a, b, c);
+        if s.split_out.len() >= 3 && area2(&s.split_out) >= AREA_EPS {
+            s.next.push(std::mem::take(&mut s.split_out));
+        }
+        std::mem::swap(&mut s.a, &mut s.split_in);
+        cut_yet = true;
+        if s.a.len() < 3 || area2(&s.a) < AREA_EPS {
+            return false;
+        }
+    }
+    true
 }
 
 /// `f64::min`/`max` are calls to `fmin`/`fmax` in wasm (their NaN and
@@ -301,15 +420,16 @@ fn max(a: f64, b: f64) -> f64 {
 
 /// Faces binned by bounding box into square cells.
 struct Grid {
-    cell: f64,
     nx: usize,
     ny: usize,
     start: Vec<u32>,
     items: Vec<u32>,
+    /// Per face, the cell (x, y) of its box's low corner.
+    lo: Vec<[u32; 2]>,
 }
 
 impl Grid {
-    fn new(faces: &Faces, include: &impl Fn(usize) -> bool, width: u32, height: u32) -> Grid {
+    fn new(faces: &Faces, include: &dyn Fn(usize) -> bool, width: u32, height: u32) -> Grid {
         // Cells about the size of a face's box: a face then covers about
         // 2 × 2 cells holding a few faces each. Sized from the image area
         // instead (cells of 4 mean faces), the cell scan was a third of
@@ -356,28 +476,23 @@ impl Grid {
                 }
             }
         }
+        let lo = (0..faces.len())
+            .map(|f| {
+                let (x0, y0, _, _) = range(f);
+                [x0 as u32, y0 as u32]
+            })
+            .collect();
         Grid {
-            cell,
             nx,
             ny,
             start: count,
             items,
+            lo,
         }
     }
 
-    fn for_cells(&self, b: [f64; 4], mut f: impl FnMut(&[u32])) {
-        let c = |v: f64, n: usize| ((v / self.cell).floor() as usize).min(n - 1);
-        let (x0, y0, x1, y1) = (
-            c(b[0], self.nx),
-            c(b[1], self.ny),
-            c(b[2], self.nx),
-            c(b[3], self.ny),
-        );
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let i = y * self.nx + x;
-                f(&self.items[self.start[i] as usize..self.start[i + 1] as usize]);
-            }
-        }
+    fn cell(&self, x: usize, y: usize) -> &[u32] {
+        let i = y * self.nx + x;
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
     }
 }
