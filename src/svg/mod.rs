@@ -29,7 +29,7 @@ use crate::shading::{GroupStyles, Lighting, Material, Surface};
 use crate::{bail, Result};
 
 use edges::{EdgeSet, Segment};
-use merge::Point;
+use merge::{Loops, Point};
 use project::Faces;
 use visibility::Poly;
 
@@ -262,7 +262,6 @@ fn emit_fills(
     translucent: Option<f32>,
 ) {
     let scale = GRID as f64;
-    // (colour, snapped piece), grouped by colour in a deterministic order.
     // Each stage over all faces at once: a probe mark per face cost more
     // fuel than the stage it measured.
     let keys: Vec<u32> = crate::probe::within("svg colour", || {
@@ -274,51 +273,67 @@ fn emit_fills(
             })
             .collect()
     });
-    let mut items: Vec<(u32, Vec<Point>)> = Vec::new();
+    // The snapped pieces, and (colour, piece) to group them by colour in
+    // a deterministic order: pieces of one colour keep the faces' order.
+    let mut snapped = Loops::default();
+    let mut items: Vec<(u32, u32)> = Vec::new();
     crate::probe::within("svg snap", || {
         for ((_, polys), &key) in pieces.iter().zip(&keys) {
             for poly in polys {
-                if let Some(p) = merge::snap(poly, scale) {
-                    items.push((key, p));
+                if merge::snap_into(poly, scale, &mut snapped) {
+                    items.push((key, snapped.len() as u32 - 1));
                 }
             }
         }
+        items.sort_unstable();
     });
-    // Stable: pieces of one colour keep the faces' order.
-    items.sort_by_key(|(k, _)| *k);
     if let Some(a) = translucent {
         doc.open_group(&format!(" fill-opacity=\"{}\"", round3(a)));
     }
     // Merged colour by colour, then outset, then written: one probe span
-    // per stage, not per colour.
-    let mut merged: Vec<(u32, Vec<Vec<Point>>)> = Vec::new();
+    // per stage, not per colour. `groups`: (colour, its merged loops' end).
+    let mut merged = Loops::default();
+    let mut groups: Vec<(u32, u32)> = Vec::new();
     crate::probe::within("svg merge", || {
+        let mut merger = merge::Merger::default();
         let mut i = 0;
-        let mut polys: Vec<Vec<Point>> = Vec::new();
         while i < items.len() {
             let key = items[i].0;
-            polys.clear();
-            while i < items.len() && items[i].0 == key {
-                polys.push(std::mem::take(&mut items[i].1));
-                i += 1;
+            let mut j = i;
+            while j < items.len() && items[j].0 == key {
+                j += 1;
             }
-            merged.push((key, merge::merge(&polys)));
+            let group = &items[i..j];
+            merger.merge(
+                group.iter().map(|&(_, k)| snapped.get(k as usize)),
+                &mut merged,
+            );
+            groups.push((key, merged.len() as u32));
+            i = j;
         }
     });
-    if translucent.is_none() {
+    let loops = if translucent.is_none() {
         crate::probe::within("svg outset", || {
-            for (_, loops) in &mut merged {
-                for lp in loops.iter_mut() {
-                    *lp = merge::outset(lp, OUTSET);
+            let mut grown = Loops::default();
+            let mut at = 0;
+            for g in groups.iter_mut() {
+                for k in at..g.1 as usize {
+                    merge::outset_into(merged.get(k), OUTSET, &mut grown);
                 }
+                at = g.1 as usize;
+                g.1 = grown.len() as u32;
             }
-        });
-    }
+            grown
+        })
+    } else {
+        merged
+    };
     crate::probe::within("svg write", || {
-        for (key, loops) in &mut merged {
-            loops.retain(|l| l.len() >= 3);
-            let rgb = [(*key >> 16) as u8, (*key >> 8) as u8, *key as u8];
-            doc.fill(rgb, loops);
+        let mut at = 0;
+        for &(key, end) in &groups {
+            let rgb = [(key >> 16) as u8, (key >> 8) as u8, key as u8];
+            doc.fill(rgb, (at..end as usize).map(|k| loops.get(k)));
+            at = end as usize;
         }
     });
     if translucent.is_some() {
@@ -356,11 +371,19 @@ fn emit_translucent(
     // Farthest first (NDC depth grows away from the eye).
     order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let mut open: Option<f32> = None;
+    let (mut snapped, mut loops) = (Loops::default(), Loops::default());
+    let mut merger = merge::Merger::default();
     for (_, i) in order {
         let (f, polys) = &pieces[i];
-        let snapped: Vec<Vec<Point>> = polys.iter().filter_map(|p| merge::snap(p, scale)).collect();
-        let mut loops = merge::merge(&snapped);
-        loops.retain(|l| l.len() >= 3);
+        snapped.clear();
+        for p in polys {
+            merge::snap_into(p, scale, &mut snapped);
+        }
+        loops.clear();
+        if snapped.is_empty() {
+            continue;
+        }
+        merger.merge(snapped.iter(), &mut loops);
         if loops.is_empty() {
             continue;
         }
@@ -372,7 +395,7 @@ fn emit_translucent(
             doc.open_group(&format!(" fill-opacity=\"{a}\""));
             open = Some(a);
         }
-        doc.fill(color(*f), &loops);
+        doc.fill(color(*f), loops.iter());
     }
     if open.is_some() {
         doc.close_group();

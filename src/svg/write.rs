@@ -46,25 +46,24 @@ impl Doc {
         self.text.extend_from_slice(b"</g>\n");
     }
 
-    /// One filled path of closed loops (nonzero rule).
-    pub fn fill(&mut self, rgb: [u8; 3], loops: &[Vec<Point>]) {
-        if loops.is_empty() {
-            return;
-        }
-        self.text.extend_from_slice(b"<path fill=\"");
-        push_hex(&mut self.text, rgb);
-        self.text.extend_from_slice(b"\" d=\"");
+    /// One filled path of closed loops (nonzero rule); nothing without loops.
+    pub fn fill<'a>(&mut self, rgb: [u8; 3], loops: impl IntoIterator<Item = &'a [Point]>) {
         // After `z` the current point is the subpath's start: each next
         // subpath moves relative to it.
-        let mut cur = [0i64, 0i64];
-        for (i, lp) in loops.iter().enumerate() {
+        let mut cur: Option<Point> = None;
+        for lp in loops {
             let s = lp[0];
-            if i == 0 {
-                self.text.push(b'M');
-                push_pair(&mut self.text, s, false);
-            } else {
-                self.text.push(b'm');
-                push_pair(&mut self.text, [s[0] - cur[0], s[1] - cur[1]], false);
+            match cur {
+                None => {
+                    self.text.extend_from_slice(b"<path fill=\"");
+                    push_hex(&mut self.text, rgb);
+                    self.text.extend_from_slice(b"\" d=\"M");
+                    push_pair(&mut self.text, s, false);
+                }
+                Some(c) => {
+                    self.text.push(b'm');
+                    push_pair(&mut self.text, [s[0] - c[0], s[1] - c[1]], false);
+                }
             }
             self.text.push(b'l');
             let mut prev = s;
@@ -73,9 +72,11 @@ impl Doc {
                 prev = *p;
             }
             self.text.push(b'z');
-            cur = s;
+            cur = Some(s);
         }
-        self.text.extend_from_slice(b"\"/>\n");
+        if cur.is_some() {
+            self.text.extend_from_slice(b"\"/>\n");
+        }
     }
 
     /// One stroked path of line segments (grid units), chained into polylines.
