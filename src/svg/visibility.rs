@@ -71,7 +71,11 @@ pub fn visible_pieces(
                 for &j in &items[k + 1..] {
                     let j = j as usize;
                     let bj = faces.bbox[j];
-                    if bj[0] >= bi[2] || bj[2] <= bi[0] || bj[1] >= bi[3] || bj[3] <= bi[1] {
+                    // Sorted by left edge: the rest lie right of i's box.
+                    if bj[0] >= bi[2] {
+                        break;
+                    }
+                    if bj[1] >= bi[3] || bj[3] <= bi[1] || bj[2] <= bi[0] {
                         continue;
                     }
                     let cj = grid.lo[j];
@@ -122,8 +126,8 @@ pub fn visible_pieces(
 }
 
 /// Faces `i` and `j` overlap in their boxes: record which may hide which,
-/// as (hidden, occluder), by the cheap tests of [`may_hide`] and a
-/// separating edge.
+/// as (hidden, occluder), by the cheap tests (depth ranges, [`hides`], a
+/// separating edge).
 #[inline(never)]
 fn pair(
     faces: &Faces,
@@ -134,8 +138,36 @@ fn pair(
     pairs: &mut Vec<(u32, u32)>,
 ) {
     let (ri, rj) = (role[i], role[j]);
-    let j_hides_i = ri & 1 != 0 && rj & 2 != 0 && may_hide(faces, i, j);
-    let i_hides_j = rj & 1 != 0 && ri & 2 != 0 && may_hide(faces, j, i);
+    let (zi, zj) = (faces.zrange[i], faces.zrange[j]);
+    // Not entirely behind the other's depth range.
+    let ji = ri & 1 != 0 && rj & 2 != 0 && !(zj[0] > zi[1]);
+    let ij = rj & 1 != 0 && ri & 2 != 0 && !(zi[0] > zj[1]);
+    if !(ji || ij) {
+        return;
+    }
+    // d = z_J − z_I, affine: J hides I where d < 0, I hides J where d > 0
+    // (−d, the same values negated exactly, is what `occluder` evaluates
+    // for the other order). Its range over each face's vertices.
+    let (pi, pj) = (faces.polygon(i), faces.polygon(j));
+    let (a, b) = (faces.plane[i], faces.plane[j]);
+    let (da, db, dc) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let range = |poly: &[[f64; 2]]| {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in poly {
+            let v = da * p[0] + db * p[1] + dc;
+            lo = min(lo, v);
+            hi = max(hi, v);
+        }
+        (lo, hi)
+    };
+    let j_hides_i = ji && {
+        let (lo, hi) = range(pj);
+        hides(lo, hi, j < i)
+    };
+    let i_hides_j = ij && {
+        let (lo, hi) = range(pi);
+        hides(-hi, -lo, i < j)
+    };
     if !(j_hides_i || i_hides_j) {
         return;
     }
@@ -153,19 +185,15 @@ fn pair(
     }
 }
 
-/// Whether `u` may hide part of `t` by depth: somewhere on U nearer than
-/// T's plane. Most neighbours of a face (curving away behind its plane)
-/// fail here.
+/// Whether U may hide part of T by depth, from the range `lo..=hi` of
+/// d = z_U − z_T over U's vertices: somewhere on U nearer than T's plane;
+/// where the two are coplanar, U hides if `lower` (its index is lower).
+/// Most neighbours of a face (curving away behind its plane) fail here.
 #[inline(always)]
-fn may_hide(faces: &Faces, t: usize, u: usize) -> bool {
-    // U entirely behind T's depth range: no occlusion.
-    if faces.zrange[u][0] > faces.zrange[t][1] {
-        return false;
-    }
-    let (lo, hi) = depth_gap(faces, t, u);
+fn hides(lo: f64, hi: f64, lower: bool) -> bool {
     let coplanar = hi.abs() < DEPTH_EPS && lo.abs() < DEPTH_EPS;
     if coplanar {
-        return u < t;
+        return lower;
     }
     // d ≥ 0 at every vertex of U: so on all of U.
     !(lo >= -DEPTH_EPS)
@@ -418,6 +446,17 @@ fn max(a: f64, b: f64) -> f64 {
     }
 }
 
+/// `x` as an integer ordered as `f64::total_cmp` orders floats.
+#[inline]
+fn total_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
+}
+
 /// Faces binned by bounding box into square cells.
 struct Grid {
     nx: usize,
@@ -464,15 +503,24 @@ impl Grid {
         }
         let mut fill = count.clone();
         let mut items = vec![0u32; count[nx * ny] as usize];
-        for f in 0..faces.len() {
-            if include(f) {
-                let (x0, y0, x1, y1) = range(f);
-                for y in y0..=y1 {
-                    for x in x0..=x1 {
-                        let c = y * nx + x;
-                        items[fill[c] as usize] = f as u32;
-                        fill[c] += 1;
-                    }
+        // Filled in order of the boxes' left edges, so that each cell's
+        // faces are sorted by it: the pair scan stops at the first face
+        // right of the current one's box.
+        // As integers (the IEEE total order of the left edge, then the
+        // face): sorting by a closure over the boxes cost 0.8 M fuel for
+        // the bunny, this 0.1 M.
+        let mut order: Vec<(u64, u32)> = (0..faces.len())
+            .filter(|&f| include(f))
+            .map(|f| (total_key(faces.bbox[f][0]), f as u32))
+            .collect();
+        order.sort_unstable();
+        for &(_, f) in &order {
+            let (x0, y0, x1, y1) = range(f as usize);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = y * nx + x;
+                    items[fill[c] as usize] = f;
+                    fill[c] += 1;
                 }
             }
         }
