@@ -144,15 +144,13 @@ fn check_visible_set(mesh: &Mesh, options: serde_json::Value) -> usize {
                 continue;
             }
             let mut covering = Vec::new();
-            for (f, polys) in &pieces {
-                for poly in polys {
-                    let d = inside_by(poly, p);
-                    if d.abs() < 1e-6 {
-                        continue 'points;
-                    }
-                    if d > 0.0 {
-                        covering.push(*f);
-                    }
+            for (f, poly) in &pieces {
+                let d = inside_by(poly, p);
+                if d.abs() < 1e-6 {
+                    continue 'points;
+                }
+                if d > 0.0 {
+                    covering.push(*f);
                 }
             }
             assert!(
@@ -183,7 +181,7 @@ fn interpenetrating_triangles_are_split_along_their_intersection() {
     let cam = maquette::camera::resolve(&c, &m, 1.0).unwrap();
     let faces = project::project(&m, cam.view_proj, 500, 500, false, |_| true);
     let pieces = visibility::visible_pieces(&faces, |_| true, |_| true, 500, 500);
-    assert_eq!(pieces.len(), 2);
+    assert_eq!(visibility::by_face(&pieces).count(), 2);
 }
 
 #[test]

@@ -5,7 +5,7 @@
 use glam::{DMat4, DVec4};
 
 use super::project::{face_edges, Faces};
-use super::visibility::Poly;
+use super::visibility::{by_face, Piece};
 use crate::geometry::Mesh;
 
 pub type Segment = [[f64; 2]; 2];
@@ -85,15 +85,15 @@ pub fn all_edges(mesh: &Mesh, view_proj: DMat4, width: u32, height: u32) -> Vec<
 pub fn visible_edges(
     mesh: &Mesh,
     faces: &Faces,
-    pieces: &[(usize, Vec<Poly>)],
+    pieces: &[Piece],
     facing_away: &[bool],
     set: EdgeSet,
 ) -> Vec<Segment> {
     let silhouette = (set == EdgeSet::Silhouette).then(|| silhouette_keys(mesh, facing_away));
     // (key, segment oriented from key.0's side, visible interval on it).
     let mut runs: Vec<((u32, u32), Segment, [f64; 2])> = Vec::new();
-    for (f, polys) in pieces {
-        for (ends, seg) in face_edges(faces, mesh, *f) {
+    for (f, run) in by_face(pieces) {
+        for (ends, seg) in face_edges(faces, mesh, f) {
             let (key, seg) = if ends[0] <= ends[1] {
                 ((ends[0], ends[1]), seg)
             } else {
@@ -104,7 +104,7 @@ pub fn visible_edges(
                     continue;
                 }
             }
-            for poly in polys {
+            for (_, poly) in run {
                 if let Some(iv) = clip_segment(seg, poly) {
                     runs.push((key, seg, iv));
                 }

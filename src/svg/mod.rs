@@ -31,7 +31,7 @@ use crate::{bail, Result};
 use edges::{EdgeSet, Segment};
 use merge::{Loops, Point};
 use project::Faces;
-use visibility::Poly;
+use visibility::{by_face, Piece};
 
 /// Output grid units per pixel: coordinates are integers in 1/8 pixel
 /// (the view box is 8× the pixel size), which is finer than any pixel
@@ -120,7 +120,7 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
     let (w32, h32) = (w, h);
     let groups = GroupStyles::of(mesh, config);
     // The pieces lines are cut from (stroke, outline, solid+wireframe).
-    let mut lit: Option<(Faces, Vec<(usize, Vec<Poly>)>)> = None;
+    let mut lit: Option<(Faces, Vec<Piece>)> = None;
     match config.mode {
         RenderMode::Solid | RenderMode::SolidWireframe => {
             let cull = config.cull_backface;
@@ -145,7 +145,8 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
                     fill_color(shade(&faces, f))
                 });
                 pieces.extend(clear);
-                pieces.sort_unstable_by_key(|(f, _)| *f);
+                // Stable: a face's pieces stay together and in order.
+                pieces.sort_by_key(|(f, _)| *f);
             }
             lit = Some((faces, pieces));
         }
@@ -257,7 +258,7 @@ fn round3(x: f32) -> f32 {
 /// fill-opacity of the layer (no outset then: overlaps would show).
 fn emit_fills(
     doc: &mut write::Doc,
-    pieces: &[(usize, Vec<Poly>)],
+    pieces: &[Piece],
     color: impl Fn(usize) -> [u8; 3],
     translucent: Option<f32>,
 ) {
@@ -265,10 +266,9 @@ fn emit_fills(
     // Each stage over all faces at once: a probe mark per face cost more
     // fuel than the stage it measured.
     let keys: Vec<u32> = crate::probe::within("svg colour", || {
-        pieces
-            .iter()
+        by_face(pieces)
             .map(|(f, _)| {
-                let c = color(*f);
+                let c = color(f);
                 (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32
             })
             .collect()
@@ -278,8 +278,8 @@ fn emit_fills(
     let mut snapped = Loops::default();
     let mut items: Vec<(u32, u32)> = Vec::new();
     crate::probe::within("svg snap", || {
-        for ((_, polys), &key) in pieces.iter().zip(&keys) {
-            for poly in polys {
+        for ((_, run), &key) in by_face(pieces).zip(&keys) {
+            for (_, poly) in run {
                 if merge::snap_into(poly, scale, &mut snapped) {
                     items.push((key, snapped.len() as u32 - 1));
                 }
@@ -351,12 +351,13 @@ fn emit_fills(
 fn emit_translucent(
     doc: &mut write::Doc,
     faces: &Faces,
-    pieces: &[(usize, Vec<Poly>)],
+    pieces: &[Piece],
     alpha: &[f32],
     color: impl Fn(usize) -> [u8; 3],
 ) {
     let scale = GRID as f64;
-    let mut order: Vec<(f64, usize)> = pieces
+    let runs: Vec<(usize, &[Piece])> = by_face(pieces).collect();
+    let mut order: Vec<(f64, usize)> = runs
         .iter()
         .enumerate()
         .map(|(i, (f, _))| {
@@ -374,9 +375,9 @@ fn emit_translucent(
     let (mut snapped, mut loops) = (Loops::default(), Loops::default());
     let mut merger = merge::Merger::default();
     for (_, i) in order {
-        let (f, polys) = &pieces[i];
+        let (f, run) = &runs[i];
         snapped.clear();
-        for p in polys {
+        for (_, p) in run.iter() {
             merge::snap_into(p, scale, &mut snapped);
         }
         loops.clear();

@@ -98,7 +98,7 @@ pub fn project(
     // Per vertex: clip position, outcode and, inside the view volume, the
     // screen point and depth. A triangle whose three vertices are inside
     // (nearly all of them) takes these as they are instead of going through
-    // the clipper and dividing per corner (bunny SVG: project 5.7 → M fuel).
+    // the clipper and dividing per corner (bunny SVG: project 5.7 → 1.6 M fuel).
     let verts: Vec<Vert> = mesh
         .positions
         .iter()

@@ -36,6 +36,17 @@ const EDGE_EPS: f64 = 1e-9;
 /// reach the heap (heap polygons cost 40% of the bunny's visibility fuel).
 pub type Poly = SmallVec<[[f64; 2]; 12]>;
 
+/// A visible piece: (face, convex polygon). [`visible_pieces`] lists a
+/// face's pieces together, faces in ascending order.
+pub type Piece = (usize, Poly);
+
+/// The runs of `pieces` that belong to one face: (face, its pieces).
+pub fn by_face(pieces: &[Piece]) -> impl Iterator<Item = (usize, &[Piece])> + '_ {
+    pieces
+        .chunk_by(|a, b| a.0 == b.0)
+        .map(|run| (run[0].0, run))
+}
+
 /// The visible convex pieces of face `f`, for every face `drawn` says: the
 /// face minus what the faces for which `occludes` holds hide of it.
 /// Faces that are exactly coplanar and overlap hide by index (the lower
@@ -46,7 +57,7 @@ pub fn visible_pieces(
     occludes: impl Fn(usize) -> bool,
     width: u32,
     height: u32,
-) -> Vec<(usize, Vec<Poly>)> {
+) -> Vec<Piece> {
     let n = faces.len();
     // Bit 0: drawn, bit 1: occludes.
     let role: Vec<u8> = (0..n)
@@ -59,7 +70,7 @@ pub fn visible_pieces(
     // cheap tests (depth range, depth planes, a separating edge): the
     // survivors, as (hidden face, occluder). Per face, the grid scan with
     // a stamp per face cost 6.1 M fuel for the bunny and the cheap tests
-    // inside `occluder` 7.7 M; pair by pair they cost → M.
+    // inside `occluder` 7.7 M; pair by pair they cost 5.1 M.
     let mut pairs: Vec<(u32, u32)> = Vec::new();
     for cy in 0..grid.ny {
         for cx in 0..grid.nx {
@@ -102,15 +113,18 @@ pub fn visible_pieces(
         occ[fill[t as usize] as usize] = u;
         fill[t as usize] += 1;
     }
-    let mut out = Vec::new();
+    // One list of pieces, not a `Vec` per face: an allocation for each
+    // face cost 1.6 M fuel for the bunny (visibility 11.6 → 10.0 M).
+    let mut out: Vec<Piece> = Vec::with_capacity(n);
     let mut scratch = Scratch::default();
+    let mut pieces: Vec<Poly> = Vec::new();
     for t in 0..n {
         if role[t] & 1 == 0 {
             continue;
         }
         let cand = &mut occ[start[t] as usize..start[t + 1] as usize];
         if cand.is_empty() {
-            out.push((t, vec![Poly::from_slice(faces.polygon(t))]));
+            out.push((t, Poly::from_slice(faces.polygon(t))));
             continue;
         }
         cand.sort_unstable_by(|&a, &b| {
@@ -118,9 +132,8 @@ pub fn visible_pieces(
                 .total_cmp(&faces.zrange[b as usize][0])
                 .then(a.cmp(&b))
         });
-        if let Some(pieces) = hide(faces, t, cand, &mut scratch) {
-            out.push((t, pieces));
-        }
+        hide(faces, t, cand, &mut pieces, &mut scratch);
+        out.extend(pieces.drain(..).map(|p| (t, p)));
     }
     out
 }
@@ -215,20 +228,20 @@ fn depth_gap(faces: &Faces, t: usize, u: usize) -> (f64, f64) {
 }
 
 /// Face `t` minus what its occluder candidates `cand` (in order) hide of
-/// it; `None` if nothing is left.
+/// it, into `pieces` (empty if nothing is left).
 #[inline(never)]
-fn hide(faces: &Faces, t: usize, cand: &[u32], scratch: &mut Scratch) -> Option<Vec<Poly>> {
-    let mut pieces: Vec<Poly> = vec![Poly::from_slice(faces.polygon(t))];
+fn hide(faces: &Faces, t: usize, cand: &[u32], pieces: &mut Vec<Poly>, scratch: &mut Scratch) {
+    pieces.clear();
+    pieces.push(Poly::from_slice(faces.polygon(t)));
     for &u in cand {
         if !occluder(faces, t, u as usize, scratch) {
             continue;
         }
-        subtract(&mut pieces, scratch);
+        subtract(pieces, scratch);
         if pieces.is_empty() {
-            return None;
+            return;
         }
     }
-    Some(pieces)
 }
 
 /// Per polygon vertex k of every face, the line of the edge from vertex
@@ -281,7 +294,7 @@ struct Scratch {
 /// U ∩ {z_U < z_T} — into `s.occ`; false if it has no area. Not clipped
 /// to T: the pieces it is subtracted from lie in T, so the result is the
 /// same, and an occluder clipped to T had edges along T's that split each
-/// piece into slivers (bunny SVG: occluders and subtraction 11.2 → M
+/// piece into slivers (bunny SVG: occluders and subtraction 11.2 → 5.1 M
 /// fuel). [`pair`] has made the cheap tests.
 fn occluder(faces: &Faces, t: usize, u: usize, s: &mut Scratch) -> bool {
     let up = faces.polygon(u);

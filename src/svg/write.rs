@@ -200,16 +200,47 @@ pub fn push_int(s: &mut Vec<u8>, v: i64) {
 }
 
 /// Append `x y`; a separator before x unless x is negative (its `-` separates)
-/// or this is the first pair after a command letter.
+/// or this is the first pair after a command letter. Written into a small
+/// buffer and appended once: two appends per number (digits, then the
+/// copy) made writing the bunny SVG cost 1.9 M fuel, this 1.7 M.
 fn push_pair(s: &mut Vec<u8>, p: Point, sep: bool) {
+    let mut buf = [0u8; 48];
+    let mut n = 0;
     if sep && p[0] >= 0 {
-        s.push(b' ');
+        buf[0] = b' ';
+        n = 1;
     }
-    push_int(s, p[0]);
+    n = put_int(&mut buf, n, p[0]);
     if p[1] >= 0 {
-        s.push(b' ');
+        buf[n] = b' ';
+        n += 1;
     }
-    push_int(s, p[1]);
+    n = put_int(&mut buf, n, p[1]);
+    s.extend_from_slice(&buf[..n]);
+}
+
+/// Write `v` in decimal into `buf` at `at` (room for 21 bytes); the end.
+#[inline(always)]
+fn put_int(buf: &mut [u8; 48], mut at: usize, v: i64) -> usize {
+    if v < 0 {
+        buf[at] = b'-';
+        at += 1;
+    }
+    let mut u = v.unsigned_abs();
+    let mut digits = 1;
+    let mut t = u;
+    while t >= 10 {
+        t /= 10;
+        digits += 1;
+    }
+    let end = at + digits;
+    let mut i = end;
+    while i > at {
+        i -= 1;
+        buf[i] = b'0' + (u % 10) as u8;
+        u /= 10;
+    }
+    end
 }
 
 pub fn push_hex(s: &mut Vec<u8>, rgb: [u8; 3]) {
