@@ -29,9 +29,9 @@ use crate::shading::{GroupStyles, Lighting, Material, Surface};
 use crate::{bail, Result};
 
 use edges::{EdgeSet, Segment};
-use merge::Point;
+use merge::{Loops, Point};
 use project::Faces;
-use visibility::Poly;
+use visibility::{by_face, Piece};
 
 /// Output grid units per pixel: coordinates are integers in 1/8 pixel
 /// (the view box is 8× the pixel size), which is finer than any pixel
@@ -120,7 +120,7 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
     let (w32, h32) = (w, h);
     let groups = GroupStyles::of(mesh, config);
     // The pieces lines are cut from (stroke, outline, solid+wireframe).
-    let mut lit: Option<(Faces, Vec<(usize, Vec<Poly>)>)> = None;
+    let mut lit: Option<(Faces, Vec<Piece>)> = None;
     match config.mode {
         RenderMode::Solid | RenderMode::SolidWireframe => {
             let cull = config.cull_backface;
@@ -136,9 +136,7 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
             let mut pieces = crate::probe::within("svg visibility", || {
                 visibility::visible_pieces(&faces, opaque, opaque, w32, h32)
             });
-            crate::probe::within("svg fills", || {
-                emit_fills(&mut doc, &pieces, |f| fill_color(shade(&faces, f)), None)
-            });
+            emit_fills(&mut doc, &pieces, |f| fill_color(shade(&faces, f)), None);
             if groups.alpha.is_some() {
                 // Translucent groups: each face minus the opaque surface in
                 // front of it, drawn back to front over the opaque layer.
@@ -147,18 +145,25 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
                     fill_color(shade(&faces, f))
                 });
                 pieces.extend(clear);
-                pieces.sort_unstable_by_key(|(f, _)| *f);
+                // Stable: a face's pieces stay together and in order.
+                pieces.sort_by_key(|(f, _)| *f);
             }
             lit = Some((faces, pieces));
         }
         RenderMode::XRay => {
             // Back faces opaque (the nearest one), then every front face in
             // front of them, translucent.
-            let faces = project::project(mesh, view_proj, w32, h32, flip, |_| true);
+            let faces = crate::probe::within("svg project", || {
+                project::project(mesh, view_proj, w32, h32, flip, |_| true)
+            });
             let away = faces.facing_away.clone();
-            let back = visibility::visible_pieces(&faces, |f| away[f], |f| away[f], w32, h32);
+            let back = crate::probe::within("svg visibility", || {
+                visibility::visible_pieces(&faces, |f| away[f], |f| away[f], w32, h32)
+            });
             emit_fills(&mut doc, &back, |f| fill_color(shade(&faces, f)), None);
-            let front = visibility::visible_pieces(&faces, |f| !away[f], |f| away[f], w32, h32);
+            let front = crate::probe::within("svg visibility", || {
+                visibility::visible_pieces(&faces, |f| !away[f], |f| away[f], w32, h32)
+            });
             emit_fills(
                 &mut doc,
                 &front,
@@ -168,7 +173,8 @@ pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
             lit = Some((faces, front));
         }
         RenderMode::Wireframe => {
-            let segs = edges::all_edges(mesh, view_proj, w32, h32);
+            let segs =
+                crate::probe::within("svg edges", || edges::all_edges(mesh, view_proj, w32, h32));
             let color = config.wireframe.color.unwrap_or(config.color);
             doc.lines(
                 line_color(color),
@@ -252,50 +258,84 @@ fn round3(x: f32) -> f32 {
 /// fill-opacity of the layer (no outset then: overlaps would show).
 fn emit_fills(
     doc: &mut write::Doc,
-    pieces: &[(usize, Vec<Poly>)],
+    pieces: &[Piece],
     color: impl Fn(usize) -> [u8; 3],
     translucent: Option<f32>,
 ) {
     let scale = GRID as f64;
-    // (colour, snapped piece), grouped by colour in a deterministic order.
-    let mut items: Vec<(u32, Vec<Point>)> = Vec::new();
-    for (f, polys) in pieces {
-        let c = crate::probe::within("svg colour", || color(*f));
-        let key = (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32;
-        crate::probe::within("svg snap", || {
-            for poly in polys {
-                if let Some(p) = merge::snap(poly, scale) {
-                    items.push((key, p));
+    // Each stage over all faces at once: a probe mark per face cost more
+    // fuel than the stage it measured.
+    let keys: Vec<u32> = crate::probe::within("svg colour", || {
+        by_face(pieces)
+            .map(|(f, _)| {
+                let c = color(f);
+                (c[0] as u32) << 16 | (c[1] as u32) << 8 | c[2] as u32
+            })
+            .collect()
+    });
+    // The snapped pieces, and (colour, piece) to group them by colour in
+    // a deterministic order: pieces of one colour keep the faces' order.
+    let mut snapped = Loops::default();
+    let mut items: Vec<(u32, u32)> = Vec::new();
+    crate::probe::within("svg snap", || {
+        for ((_, run), &key) in by_face(pieces).zip(&keys) {
+            for (_, poly) in run {
+                if merge::snap_into(poly, scale, &mut snapped) {
+                    items.push((key, snapped.len() as u32 - 1));
                 }
             }
-        });
-    }
-    // Stable: pieces of one colour keep the faces' order.
-    items.sort_by_key(|(k, _)| *k);
+        }
+        items.sort_unstable();
+    });
     if let Some(a) = translucent {
         doc.open_group(&format!(" fill-opacity=\"{}\"", round3(a)));
     }
-    let mut i = 0;
-    let mut polys: Vec<Vec<Point>> = Vec::new();
-    while i < items.len() {
-        let key = items[i].0;
-        polys.clear();
-        while i < items.len() && items[i].0 == key {
-            polys.push(std::mem::take(&mut items[i].1));
-            i += 1;
+    // Merged colour by colour, then outset, then written: one probe span
+    // per stage, not per colour. `groups`: (colour, its merged loops' end).
+    let mut merged = Loops::default();
+    let mut groups: Vec<(u32, u32)> = Vec::new();
+    crate::probe::within("svg merge", || {
+        let mut merger = merge::Merger::default();
+        let mut i = 0;
+        while i < items.len() {
+            let key = items[i].0;
+            let mut j = i;
+            while j < items.len() && items[j].0 == key {
+                j += 1;
+            }
+            let group = &items[i..j];
+            merger.merge(
+                group.iter().map(|&(_, k)| snapped.get(k as usize)),
+                &mut merged,
+            );
+            groups.push((key, merged.len() as u32));
+            i = j;
         }
-        let mut loops = crate::probe::within("svg merge", || merge::merge(&polys));
-        if translucent.is_none() {
-            crate::probe::within("svg outset", || {
-                for lp in &mut loops {
-                    *lp = merge::outset(lp, OUTSET);
+    });
+    let loops = if translucent.is_none() {
+        crate::probe::within("svg outset", || {
+            let mut grown = Loops::default();
+            let mut at = 0;
+            for g in groups.iter_mut() {
+                for k in at..g.1 as usize {
+                    merge::outset_into(merged.get(k), OUTSET, &mut grown);
                 }
-            });
+                at = g.1 as usize;
+                g.1 = grown.len() as u32;
+            }
+            grown
+        })
+    } else {
+        merged
+    };
+    crate::probe::within("svg write", || {
+        let mut at = 0;
+        for &(key, end) in &groups {
+            let rgb = [(key >> 16) as u8, (key >> 8) as u8, key as u8];
+            doc.fill(rgb, (at..end as usize).map(|k| loops.get(k)));
+            at = end as usize;
         }
-        loops.retain(|l| l.len() >= 3);
-        let rgb = [(key >> 16) as u8, (key >> 8) as u8, key as u8];
-        crate::probe::within("svg write", || doc.fill(rgb, &loops));
-    }
+    });
     if translucent.is_some() {
         doc.close_group();
     }
@@ -311,12 +351,13 @@ fn emit_fills(
 fn emit_translucent(
     doc: &mut write::Doc,
     faces: &Faces,
-    pieces: &[(usize, Vec<Poly>)],
+    pieces: &[Piece],
     alpha: &[f32],
     color: impl Fn(usize) -> [u8; 3],
 ) {
     let scale = GRID as f64;
-    let mut order: Vec<(f64, usize)> = pieces
+    let runs: Vec<(usize, &[Piece])> = by_face(pieces).collect();
+    let mut order: Vec<(f64, usize)> = runs
         .iter()
         .enumerate()
         .map(|(i, (f, _))| {
@@ -331,11 +372,19 @@ fn emit_translucent(
     // Farthest first (NDC depth grows away from the eye).
     order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     let mut open: Option<f32> = None;
+    let (mut snapped, mut loops) = (Loops::default(), Loops::default());
+    let mut merger = merge::Merger::default();
     for (_, i) in order {
-        let (f, polys) = &pieces[i];
-        let snapped: Vec<Vec<Point>> = polys.iter().filter_map(|p| merge::snap(p, scale)).collect();
-        let mut loops = merge::merge(&snapped);
-        loops.retain(|l| l.len() >= 3);
+        let (f, run) = &runs[i];
+        snapped.clear();
+        for (_, p) in run.iter() {
+            merge::snap_into(p, scale, &mut snapped);
+        }
+        loops.clear();
+        if snapped.is_empty() {
+            continue;
+        }
+        merger.merge(snapped.iter(), &mut loops);
         if loops.is_empty() {
             continue;
         }
@@ -347,7 +396,7 @@ fn emit_translucent(
             doc.open_group(&format!(" fill-opacity=\"{a}\""));
             open = Some(a);
         }
-        doc.fill(color(*f), &loops);
+        doc.fill(color(*f), loops.iter());
     }
     if open.is_some() {
         doc.close_group();

@@ -46,25 +46,24 @@ impl Doc {
         self.text.extend_from_slice(b"</g>\n");
     }
 
-    /// One filled path of closed loops (nonzero rule).
-    pub fn fill(&mut self, rgb: [u8; 3], loops: &[Vec<Point>]) {
-        if loops.is_empty() {
-            return;
-        }
-        self.text.extend_from_slice(b"<path fill=\"");
-        push_hex(&mut self.text, rgb);
-        self.text.extend_from_slice(b"\" d=\"");
+    /// One filled path of closed loops (nonzero rule); nothing without loops.
+    pub fn fill<'a>(&mut self, rgb: [u8; 3], loops: impl IntoIterator<Item = &'a [Point]>) {
         // After `z` the current point is the subpath's start: each next
         // subpath moves relative to it.
-        let mut cur = [0i64, 0i64];
-        for (i, lp) in loops.iter().enumerate() {
+        let mut cur: Option<Point> = None;
+        for lp in loops {
             let s = lp[0];
-            if i == 0 {
-                self.text.push(b'M');
-                push_pair(&mut self.text, s, false);
-            } else {
-                self.text.push(b'm');
-                push_pair(&mut self.text, [s[0] - cur[0], s[1] - cur[1]], false);
+            match cur {
+                None => {
+                    self.text.extend_from_slice(b"<path fill=\"");
+                    push_hex(&mut self.text, rgb);
+                    self.text.extend_from_slice(b"\" d=\"M");
+                    push_pair(&mut self.text, s, false);
+                }
+                Some(c) => {
+                    self.text.push(b'm');
+                    push_pair(&mut self.text, [s[0] - c[0], s[1] - c[1]], false);
+                }
             }
             self.text.push(b'l');
             let mut prev = s;
@@ -73,9 +72,11 @@ impl Doc {
                 prev = *p;
             }
             self.text.push(b'z');
-            cur = s;
+            cur = Some(s);
         }
-        self.text.extend_from_slice(b"\"/>\n");
+        if cur.is_some() {
+            self.text.extend_from_slice(b"\"/>\n");
+        }
     }
 
     /// One stroked path of line segments (grid units), chained into polylines.
@@ -199,16 +200,47 @@ pub fn push_int(s: &mut Vec<u8>, v: i64) {
 }
 
 /// Append `x y`; a separator before x unless x is negative (its `-` separates)
-/// or this is the first pair after a command letter.
+/// or this is the first pair after a command letter. Written into a small
+/// buffer and appended once: two appends per number (digits, then the
+/// copy) made writing the bunny SVG cost 1.9 M fuel, this 1.7 M.
 fn push_pair(s: &mut Vec<u8>, p: Point, sep: bool) {
+    let mut buf = [0u8; 48];
+    let mut n = 0;
     if sep && p[0] >= 0 {
-        s.push(b' ');
+        buf[0] = b' ';
+        n = 1;
     }
-    push_int(s, p[0]);
+    n = put_int(&mut buf, n, p[0]);
     if p[1] >= 0 {
-        s.push(b' ');
+        buf[n] = b' ';
+        n += 1;
     }
-    push_int(s, p[1]);
+    n = put_int(&mut buf, n, p[1]);
+    s.extend_from_slice(&buf[..n]);
+}
+
+/// Write `v` in decimal into `buf` at `at` (room for 21 bytes); the end.
+#[inline(always)]
+fn put_int(buf: &mut [u8; 48], mut at: usize, v: i64) -> usize {
+    if v < 0 {
+        buf[at] = b'-';
+        at += 1;
+    }
+    let mut u = v.unsigned_abs();
+    let mut digits = 1;
+    let mut t = u;
+    while t >= 10 {
+        t /= 10;
+        digits += 1;
+    }
+    let end = at + digits;
+    let mut i = end;
+    while i > at {
+        i -= 1;
+        buf[i] = b'0' + (u % 10) as u8;
+        u /= 10;
+    }
+    end
 }
 
 pub fn push_hex(s: &mut Vec<u8>, rgb: [u8; 3]) {
