@@ -174,7 +174,13 @@ struct WasmRow {
     first_fuel: u64,
     /// Parse + render (a later call, when the plugin does not cache).
     cold_fuel: u64,
-    cold_ms: f64,
+    /// Wall time of the first call on a freshly loaded plugin (median over
+    /// fresh loads): parse, render and wasmi's lazy translation of the
+    /// functions the call reaches, as in every compile of a document in a
+    /// new Typst process.
+    first_ms: f64,
+    /// Wall time of the later renders on the same instance (median).
+    warm_ms: f64,
     /// Render only: fuel and how it was obtained.
     render_fuel: u64,
     render_via: &'static str,
@@ -302,6 +308,11 @@ fn measure_wasm(
 
     let first = plugin.call("render", &args)?;
     let first_fuel = first.fuel;
+    let mut first_ms = vec![first.wall.as_secs_f64() * 1e3];
+    for _ in 1..runs {
+        let mut fresh = WasmPlugin::load(wasm)?;
+        first_ms.push(fresh.call("render", &args)?.wall.as_secs_f64() * 1e3);
+    }
     let answer = first.into_result()?;
     let differing = if answer.starts_with(b"SVG ") {
         // An SVG answer: the same document or not.
@@ -340,7 +351,8 @@ fn measure_wasm(
     Ok(WasmRow {
         first_fuel,
         cold_fuel,
-        cold_ms: median(warm_ms),
+        first_ms: median(first_ms),
+        warm_ms: median(warm_ms),
         render_fuel,
         render_via,
         info_fuel,
@@ -570,21 +582,23 @@ fn table(
              per case. Fuel in millions: wasmi 0.51 charges per instruction of its register-based \
              code (several Wasm operators fuse into one) and per 64 bytes moved by bulk memory \
              operations. *1st call*: the first render on the \
-             instance, which also pays wasmi's lazy translation of the functions it reaches. \
-             *parse+render* and *ms*: the later renders (ms = median wall time); *render*: a render \
+             instance, which also pays wasmi's lazy translation of the functions it reaches; \
+             *1st call ms*: its wall time (median over fresh loads of the plugin), what a \
+             document compiled in a new Typst process waits for (this runner meters fuel, \
+             Typst does not). *parse+render*: the fuel of a call that parses; *render*: a render \
              of the already parsed model, which is the later render itself if the plugin caches \
              parsed models (`cached`) or else, as the plugin has no parse-only entry point, \
              parse+render minus `info` (parse + measurements: `minus info`, an estimate slightly \
-             low by the cost of the measurements). *MiB*: linear memory after all calls (the peak). \
+             low by the cost of the measurements), and *render ms* its median wall time. *MiB*: linear memory after all calls (the peak). \
              *= native*: pixels that differ from the native render.\n\n",
             path.display()
         )),
         None => s.push_str("Wasm: not measured (no plugin built).\n\n"),
     }
     s.push_str(&format!(
-        "| case | triangles | SVG KB | parse ms | 1T ms | {threads}T ms | wasm 1st call Mfuel | wasm parse+render Mfuel | wasm ms | wasm render Mfuel | via | wasm info Mfuel | wasm MiB | = native |\n"
+        "| case | triangles | SVG KB | parse ms | 1T ms | {threads}T ms | wasm 1st call Mfuel | wasm 1st call ms | wasm parse+render Mfuel | wasm render Mfuel | via | wasm render ms | wasm info Mfuel | wasm MiB | = native |\n"
     ));
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
     for r in rows {
         let mut line = format!(
             "| {} | {} | {} | {:.1} | {:.1} | {:.1}{} ",
@@ -604,12 +618,13 @@ fn table(
         );
         match &r.wasm {
             Some(w) => line.push_str(&format!(
-                "| {} | {} | {:.0} | {} | {} | {} | {:.1} | {} |",
+                "| {} | {:.0} | {} | {} | {} | {:.0} | {} | {:.1} | {} |",
                 mfuel(w.first_fuel),
+                w.first_ms,
                 mfuel(w.cold_fuel),
-                w.cold_ms,
                 mfuel(w.render_fuel),
                 w.render_via,
+                w.warm_ms,
                 mfuel(w.info_fuel),
                 w.memory_bytes as f64 / (1024.0 * 1024.0),
                 if w.differing == 0 {
@@ -618,7 +633,7 @@ fn table(
                     format!("NO: {} px differ", w.differing)
                 }
             )),
-            None => line.push_str("| | | | | | | | |"),
+            None => line.push_str("| | | | | | | | | |"),
         }
         s.push_str(&line);
         s.push('\n');
@@ -645,8 +660,8 @@ fn targets(rows: &[Row]) -> String {
         25.0,
     );
     check(
-        "wasm bunny 500² parse+render, ms ≤ 35",
-        wasm(bunny, |w| w.cold_ms),
+        "wasm bunny 500² parse+render (1st call), ms ≤ 35",
+        wasm(bunny, |w| w.first_ms),
         35.0,
     );
     check(
@@ -680,8 +695,13 @@ fn targets(rows: &[Row]) -> String {
     check("bunny svg 500², KB ≤ 120", kb(svg_bunny), 120.0);
     check("teapot wireframe svg, KB ≤ 400", kb(teapot_wire), 400.0);
     check(
-        "wasm bunny svg parse+render, ms ≤ 30",
-        wasm(svg_bunny, |w| w.cold_ms),
+        "wasm bunny svg parse+render (1st call), ms ≤ 30",
+        wasm(svg_bunny, |w| w.first_ms),
+        30.0,
+    );
+    check(
+        "wasm bunny svg render of the cached model, ms ≤ 30",
+        wasm(svg_bunny, |w| w.warm_ms),
         30.0,
     );
     let mut s = String::from("\n| target | measured | met |\n|---|---:|---|\n");
