@@ -447,15 +447,7 @@ impl Scan {
         }
         let mut p = [0.0; 3];
         for (c, w) in p.iter_mut().zip(&vals) {
-            *c = match number(w) {
-                Some(x) => x,
-                None => {
-                    if self.bad_position.is_none() {
-                        self.bad_position = Some((line_no, lossy(w)));
-                    }
-                    f64::NAN
-                }
-            };
+            *c = number_or_nan(w, line_no, &mut self.bad_position);
         }
         self.positions.push(p);
         if n == 6 {
@@ -483,15 +475,7 @@ impl Scan {
             let Some(w) = words.next() else {
                 bail!("OBJ: line {line_no}: `vn` takes x y z");
             };
-            *c = match number(w) {
-                Some(x) => x,
-                None => {
-                    if self.bad_normal_number.is_none() {
-                        self.bad_normal_number = Some((line_no, lossy(w)));
-                    }
-                    f64::NAN
-                }
-            };
+            *c = number_or_nan(w, line_no, &mut self.bad_normal_number);
         }
         self.normals.push(n);
         Ok(())
@@ -613,10 +597,7 @@ impl Scan {
                 );
                 (line, crate::Error::new(msg))
             });
-        let first = match (self.face_error.take(), out_of_range) {
-            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
-            (a, b) => a.or(b),
-        };
+        let first = earlier(self.face_error.take(), out_of_range);
         if let Some((_, e)) = first {
             return Err(e);
         }
@@ -641,13 +622,10 @@ impl Scan {
             };
             return Ok(b.finish());
         }
-        let bad_number = match (
+        let bad_number = earlier(
             self.bad_position.take(),
             self.bad_normal_number.take().filter(|_| use_normals),
-        ) {
-            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
-            (a, b) => a.or(b),
-        };
+        );
         if let Some((line, w)) = bad_number {
             bail!("OBJ: line {line}: `{w}` is not a number");
         }
@@ -889,6 +867,33 @@ fn name(line: &[u8], from: usize) -> Option<String> {
     let name = String::from_utf8_lossy(&rest[..cut]);
     let name = name.trim();
     (!name.is_empty()).then(|| name.to_string())
+}
+
+/// The value of a coordinate word, or NaN when it is not a number, the
+/// first such word (and its line) kept in `first_bad` for the end to
+/// report if the value turns out to be used (out of line: rare).
+#[inline(always)]
+fn number_or_nan(w: &[u8], line_no: usize, first_bad: &mut Option<(usize, String)>) -> f64 {
+    match number(w) {
+        Some(x) => x,
+        None => not_a_number(w, line_no, first_bad),
+    }
+}
+
+#[inline(never)]
+fn not_a_number(w: &[u8], line_no: usize, first_bad: &mut Option<(usize, String)>) -> f64 {
+    if first_bad.is_none() {
+        *first_bad = Some((line_no, lossy(w)));
+    }
+    f64::NAN
+}
+
+/// Of two problems found by line, the one on the earlier line (`a` on a tie).
+fn earlier<T>(a: Option<(usize, T)>, b: Option<(usize, T)>) -> Option<(usize, T)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
 }
 
 /// A word for a message: control characters (a vertical tab, ...) escaped.

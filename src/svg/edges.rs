@@ -4,7 +4,7 @@
 
 use glam::{DMat4, DVec4};
 
-use super::project::{face_edges, Faces};
+use super::project::{face_edges, Faces, CLIP_PLANES};
 use super::visibility::{by_face, Piece};
 use crate::geometry::Mesh;
 
@@ -44,15 +44,8 @@ pub fn all_edges(mesh: &Mesh, view_proj: DMat4, width: u32, height: u32) -> Vec<
             continue;
         }
         // Liang–Barsky in homogeneous space: keep dist(t) ≥ 0 for each plane.
-        let dists: [fn(DVec4) -> f64; 5] = [
-            |p| p.z,
-            |p| p.w - p.x,
-            |p| p.w + p.x,
-            |p| p.w - p.y,
-            |p| p.w + p.y,
-        ];
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        for d in dists {
+        for d in CLIP_PLANES {
             let (dp, dq) = (d(p), d(q));
             if dp < 0.0 && dq < 0.0 {
                 t0 = 2.0;

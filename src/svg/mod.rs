@@ -47,6 +47,27 @@ const OUTSET: f64 = 1.0;
 /// The largest SVG side, in pixels (as the config's own limit).
 const MAX_SIDE: u32 = 16384;
 
+/// `f64::min`/`max` are calls to `fmin`/`fmax` in wasm (their NaN and
+/// signed-zero rules differ from `f64.min`); a compare-and-select is one
+/// instruction. Equal for the finite values the SVG stages use.
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// Render `mesh` with `config` as an SVG document.
 pub fn render(mesh: &Mesh, config: &Config) -> Result<String> {
     if mesh.is_point_set() {

@@ -11,6 +11,7 @@
 
 use glam::{DMat4, DVec4};
 
+use super::{max, min};
 use crate::geometry::Mesh;
 
 /// Label of a polygon edge made by a clipping plane (not a mesh edge).
@@ -182,20 +183,13 @@ impl Clipper {
         flip_winding: bool,
         keep: &impl Fn(bool) -> bool,
     ) {
-        let planes: [fn(DVec4) -> f64; 5] = [
-            |p| p.z,
-            |p| p.w - p.x,
-            |p| p.w + p.x,
-            |p| p.w - p.y,
-            |p| p.w + p.y,
-        ];
         let (poly, tmp) = (&mut self.poly, &mut self.tmp);
         poly.clear();
         poly.extend((0..3).map(|k| ClipVert {
             p: v[k],
             label: k as u8,
         }));
-        for plane in planes {
+        for plane in CLIP_PLANES {
             clip_polygon(poly, tmp, plane);
             std::mem::swap(poly, tmp);
             if poly.len() < 3 {
@@ -235,6 +229,18 @@ impl Clipper {
         );
     }
 }
+
+/// The view volume in clip space, one signed distance per bounding plane
+/// (inside where all are ≥ 0): in front of the near plane (z ≥ 0), then
+/// |x| ≤ w and |y| ≤ w. Faces are clipped against them here, edges in
+/// [`super::edges`].
+pub(super) const CLIP_PLANES: [fn(DVec4) -> f64; 5] = [
+    |p| p.z,
+    |p| p.w - p.x,
+    |p| p.w + p.x,
+    |p| p.w - p.y,
+    |p| p.w + p.y,
+];
 
 /// A mesh vertex in clip space (see [`project`]).
 struct Vert {
@@ -326,26 +332,6 @@ fn push_face(
     faces.source.push(t as u32);
     faces.back.push(back);
     faces.facing_away.push(facing_away);
-}
-
-/// `f64::min`/`max` are `fmin`/`fmax` calls in wasm; a compare-and-select
-/// is one instruction (equal for the finite values here).
-#[inline(always)]
-fn min(a: f64, b: f64) -> f64 {
-    if b < a {
-        b
-    } else {
-        a
-    }
-}
-
-#[inline(always)]
-fn max(a: f64, b: f64) -> f64 {
-    if b > a {
-        b
-    } else {
-        a
-    }
 }
 
 /// One Sutherland–Hodgman step: keep the part of `src` where `dist ≥ 0`.

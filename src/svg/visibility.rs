@@ -21,6 +21,7 @@
 use smallvec::SmallVec;
 
 use super::project::{area2, Faces};
+use super::{max, min};
 
 /// Overlaps below this area (pixels², twice the area) are no overlap.
 /// 1e-6 px² is far below what the 1/8-pixel output grid can show.
@@ -436,27 +437,6 @@ fn cut(piece: &[[f64; 2]], occ: &[[f64; 2]], s: &mut Scratch) -> bool {
         }
     }
     true
-}
-
-/// `f64::min`/`max` are calls to `fmin`/`fmax` in wasm (their NaN and
-/// signed-zero rules differ from `f64.min`); a compare-and-select is one
-/// instruction. Equal for the finite values here.
-#[inline(always)]
-fn min(a: f64, b: f64) -> f64 {
-    if b < a {
-        b
-    } else {
-        a
-    }
-}
-
-#[inline(always)]
-fn max(a: f64, b: f64) -> f64 {
-    if b > a {
-        b
-    } else {
-        a
-    }
 }
 
 /// `x` as an integer ordered as `f64::total_cmp` orders floats.
