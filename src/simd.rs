@@ -4,22 +4,24 @@
 //! wasmi charges one unit of fuel for a v128 instruction as for a scalar
 //! one, so the per-pixel loops after shading (resolve, FXAA's edge test) run
 //! four pixels per instruction where the compiler does not vectorize them
-//! itself. Only operations that IEEE 754 defines exactly are offered (add,
-//! mul, div, compares, selects, u32 → f32 conversion), so a native build,
-//! which computes lane by lane, gives the plugin's bytes (tests/wasm.rs).
+//! itself; the shade pass lights four samples at once in them. Only
+//! operations that IEEE 754 defines exactly are offered (add, mul, div,
+//! sqrt, compares, selects, u32 → f32 conversion; no fused multiply-add), so
+//! a native build, which computes lane by lane, gives the plugin's bytes
+//! (tests/wasm.rs).
 
 #[cfg(target_arch = "wasm32")]
 use core::arch::wasm32::*;
 
 /// Four f32 lanes.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub struct F4(
     #[cfg(target_arch = "wasm32")] v128,
     #[cfg(not(target_arch = "wasm32"))] [f32; 4],
 );
 
 /// Four u32 lanes (also the masks of comparisons: all ones or zero).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub struct U4(
     #[cfg(target_arch = "wasm32")] v128,
     #[cfg(not(target_arch = "wasm32"))] [u32; 4],
@@ -63,6 +65,33 @@ mod imp {
         pub fn div(self, o: F4) -> F4 {
             F4(f32x4_div(self.0, o.0))
         }
+        #[inline(always)]
+        pub fn sqrt(self) -> F4 {
+            F4(f32x4_sqrt(self.0))
+        }
+        /// The four values at `s[i..i + 4]` (zero if they are not there).
+        #[inline(always)]
+        pub fn at(s: &[f32], i: usize) -> F4 {
+            let a: &[f32; 4] = s[i..i + 4].try_into().unwrap_or(&[0.0; 4]);
+            // SAFETY: `a` is 16 readable bytes; v128.load has no alignment
+            // requirement (align=1). One load for four lanes instead of four
+            // loads and three lane inserts.
+            #[allow(unsafe_code)]
+            F4(unsafe { v128_load(a.as_ptr() as *const v128) })
+        }
+        /// Writes the lanes where `m` is set into `s[i..i + 4]`.
+        #[inline(always)]
+        pub fn store_where(self, m: U4, s: &mut [f32], i: usize) {
+            if let Ok(a) = <&mut [f32; 4]>::try_from(&mut s[i..i + 4]) {
+                let p = a.as_mut_ptr() as *mut v128;
+                // SAFETY: `a` is 16 readable and writable bytes; v128
+                // loads and stores need no alignment.
+                #[allow(unsafe_code)]
+                unsafe {
+                    v128_store(p, v128_bitselect(self.0, v128_load(p), m.0))
+                }
+            }
+        }
         /// `if o < self { o } else { self }` per lane (NaN in `self` kept).
         #[inline(always)]
         pub fn min(self, o: F4) -> F4 {
@@ -80,6 +109,16 @@ mod imp {
         #[inline(always)]
         pub fn le(self, o: F4) -> U4 {
             U4(f32x4_le(self.0, o.0))
+        }
+        /// `self > o` per lane (false for NaN).
+        #[inline(always)]
+        pub fn gt(self, o: F4) -> U4 {
+            U4(f32x4_gt(self.0, o.0))
+        }
+        /// `self < o` per lane (false for NaN).
+        #[inline(always)]
+        pub fn lt(self, o: F4) -> U4 {
+            U4(f32x4_lt(self.0, o.0))
         }
         /// The lanes' bit patterns.
         #[inline(always)]
@@ -109,6 +148,32 @@ mod imp {
         #[inline(always)]
         pub fn splat(x: u32) -> U4 {
             U4(u32x4_splat(x))
+        }
+        /// The four values at `s[i..i + 4]` (zero if they are not there).
+        #[inline(always)]
+        pub fn at(s: &[u32], i: usize) -> U4 {
+            let a: &[u32; 4] = s[i..i + 4].try_into().unwrap_or(&[0; 4]);
+            // SAFETY: as `F4::at`.
+            #[allow(unsafe_code)]
+            U4(unsafe { v128_load(a.as_ptr() as *const v128) })
+        }
+        /// Writes the lanes where `m` is set into `s[i..i + 4]`.
+        #[inline(always)]
+        pub fn store_where(self, m: U4, s: &mut [u32], i: usize) {
+            if let Ok(a) = <&mut [u32; 4]>::try_from(&mut s[i..i + 4]) {
+                let p = a.as_mut_ptr() as *mut v128;
+                // SAFETY: as `F4::store_where`.
+                #[allow(unsafe_code)]
+                unsafe {
+                    v128_store(p, v128_bitselect(self.0, v128_load(p), m.0))
+                }
+            }
+        }
+        /// All ones in the lanes where `b` is true.
+        #[inline(always)]
+        pub fn from_bools(b: [bool; 4]) -> U4 {
+            let m = |x: bool| if x { -1 } else { 0 };
+            U4(i32x4(m(b[0]), m(b[1]), m(b[2]), m(b[3])))
         }
         #[inline(always)]
         pub fn store(self, d: &mut [u32; 4]) {
@@ -262,6 +327,22 @@ mod imp {
             F4(zip(self.0, o.0, |a, b| a / b))
         }
         #[inline(always)]
+        pub fn sqrt(self) -> F4 {
+            F4(map(self.0, f32::sqrt))
+        }
+        #[inline(always)]
+        pub fn at(s: &[f32], i: usize) -> F4 {
+            F4(s[i..i + 4].try_into().unwrap_or([0.0; 4]))
+        }
+        #[inline(always)]
+        pub fn store_where(self, m: U4, s: &mut [f32], i: usize) {
+            for (k, o) in s[i..i + 4].iter_mut().enumerate() {
+                if m.0[k] != 0 {
+                    *o = self.0[k];
+                }
+            }
+        }
+        #[inline(always)]
         pub fn min(self, o: F4) -> F4 {
             F4(zip(self.0, o.0, |a, b| if b < a { b } else { a }))
         }
@@ -276,6 +357,14 @@ mod imp {
         #[inline(always)]
         pub fn le(self, o: F4) -> U4 {
             U4(zip(self.0, o.0, |a, b| mask(a <= b)))
+        }
+        #[inline(always)]
+        pub fn gt(self, o: F4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| mask(a > b)))
+        }
+        #[inline(always)]
+        pub fn lt(self, o: F4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| mask(a < b)))
         }
         #[inline(always)]
         pub fn bits(self) -> U4 {
@@ -299,6 +388,22 @@ mod imp {
         #[inline(always)]
         pub fn splat(x: u32) -> U4 {
             U4([x; 4])
+        }
+        #[inline(always)]
+        pub fn at(s: &[u32], i: usize) -> U4 {
+            U4(s[i..i + 4].try_into().unwrap_or([0; 4]))
+        }
+        #[inline(always)]
+        pub fn store_where(self, m: U4, s: &mut [u32], i: usize) {
+            for (k, o) in s[i..i + 4].iter_mut().enumerate() {
+                if m.0[k] != 0 {
+                    *o = self.0[k];
+                }
+            }
+        }
+        #[inline(always)]
+        pub fn from_bools(b: [bool; 4]) -> U4 {
+            U4(map(b, mask))
         }
         #[inline(always)]
         pub fn store(self, d: &mut [u32; 4]) {
@@ -372,6 +477,53 @@ mod imp {
     }
 }
 
+impl U4 {
+    /// The first `n` lanes (all four from 4 on).
+    #[inline(always)]
+    pub fn first(n: usize) -> U4 {
+        F4::new(0.0, 1.0, 2.0, 3.0).lt(F4::splat(n as f32))
+    }
+}
+
+impl F4 {
+    #[inline(always)]
+    pub fn zero() -> F4 {
+        F4::splat(0.0)
+    }
+
+    /// `self` where it is positive, else 0 (0 for NaN, like `max(0.0)`).
+    #[inline(always)]
+    pub fn pos(self) -> F4 {
+        self.gt(F4::zero()).select_f(self, F4::zero())
+    }
+
+    /// `1 / sqrt(self)` where `self` is positive, else 0.
+    #[inline(always)]
+    pub fn rsqrt_or_zero(self) -> F4 {
+        self.gt(F4::zero())
+            .select_f(F4::splat(1.0).div(self.sqrt()), F4::zero())
+    }
+}
+
+/// The dot product of two lane vectors, `x·x + y·y + z·z` in glam's order.
+#[inline(always)]
+pub fn dot(a: [F4; 3], b: [F4; 3]) -> F4 {
+    a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
+}
+
+/// Lane vectors scaled to unit length (zero stays zero), like `lighting::unit`.
+#[inline(always)]
+pub fn unit(v: [F4; 3]) -> [F4; 3] {
+    let inv = dot(v, v).rsqrt_or_zero();
+    [v[0].mul(inv), v[1].mul(inv), v[2].mul(inv)]
+}
+
+/// A vector in every lane.
+#[inline(always)]
+pub fn splat3(v: [f32; 3]) -> [F4; 3] {
+    [F4::splat(v[0]), F4::splat(v[1]), F4::splat(v[2])]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -400,5 +552,31 @@ mod tests {
             U4::new(1, 2, 3, u32::MAX).to_f32().lanes(),
             [1.0, 2.0, 3.0, 4294967296.0]
         );
+    }
+
+    #[test]
+    fn lanes_compute_what_scalars_do() {
+        let a = F4::new(1.0, -2.0, 0.0, 9.0);
+        let b = F4::new(3.0, 0.5, -1.0, 2.0);
+        assert_eq!(a.add(b).lanes(), [4.0, -1.5, -1.0, 11.0]);
+        assert_eq!(a.mul(b).lanes(), [3.0, -1.0, -0.0, 18.0]);
+        assert_eq!(a.div(b).lanes(), [1.0 / 3.0, -4.0, -0.0, 4.5]);
+        assert_eq!(a.pos().lanes(), [1.0, 0.0, 0.0, 9.0]);
+        assert_eq!(a.rsqrt_or_zero().lanes(), [1.0, 0.0, 0.0, 1.0 / 3.0]);
+        assert_eq!(a.gt(b).select_f(a, b).lanes(), [3.0, 0.5, 0.0, 9.0]);
+        let ids = [7, u32::MAX, 0, u32::MAX, 5];
+        let none = U4::at(&ids, 1).eq(U4::splat(u32::MAX));
+        assert_eq!(none.not().bitmask(), 0b1010);
+        let mut out = [0.0f32; 6];
+        a.store_where(U4::from_bools([true, false, true, true]), &mut out, 1);
+        assert_eq!(out, [0.0, 1.0, 0.0, 0.0, 9.0, 0.0]);
+        let mut t = [1u32; 6];
+        U4::new(5, 6, 7, 8).store_where(U4::first(2), &mut t, 2);
+        assert_eq!(t, [1, 1, 5, 6, 1, 1]);
+        assert_eq!(U4::first(0).bitmask(), 0);
+        assert_eq!(U4::first(9).bitmask(), 0b1111);
+        let u = unit([F4::splat(3.0), F4::splat(0.0), F4::new(4.0, 0.0, 4.0, 4.0)]);
+        assert_eq!(u[0].lanes(), [0.6, 1.0, 0.6, 0.6]);
+        assert_eq!(u[2].lanes(), [0.8, 0.0, 0.8, 0.8]);
     }
 }

@@ -21,11 +21,11 @@ use glam::Vec3;
 
 use super::raster::{Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
-use crate::shading::lanes::{self, F4, M4};
 use crate::shading::lighting::{
     unit, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
 };
 use crate::shading::{Lighting, Material, Surface};
+use crate::simd::{self, F4, U4};
 
 /// Declare the shade pass: lights the samples of `tri`.
 pub fn add(
@@ -563,9 +563,9 @@ fn shade_lanes(
         perspective,
         colors,
         weighted: colors || lights.points,
-        eye: lanes::splat3(params.eye),
-        view: lanes::splat3(params.view_dir.unwrap_or([0.0; 3])),
-        base: lanes::splat3(params.base),
+        eye: simd::splat3(params.eye),
+        view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
+        base: simd::splat3(params.base),
     };
     let mut cache: Vec<(u32, LaneTri)> = vec![(NONE, LaneTri::default()); LANE_CACHE];
     for y in 0..th as usize {
@@ -618,14 +618,14 @@ fn shade_lanes_run(
     let lights = ctx.lights;
     let material = ctx.params.material;
     let line = |q: usize, i: F4| F4::splat(start[q]).add(F4::splat(step[q]).mul(i));
-    let offsets = F4::new([0.0, 1.0, 2.0, 3.0]);
+    let offsets = F4::new(0.0, 1.0, 2.0, 3.0);
     let mut at = lo;
     while at < hi {
         let k = F4::splat((at - lo) as f32).add(offsets);
-        let n = lanes::unit([line(QN, k), line(QN + 1, k), line(QN + 2, k)]);
+        let n = simd::unit([line(QN, k), line(QN + 1, k), line(QN + 2, k)]);
         let q = [line(QV, k), line(QV + 1, k), line(QV + 2, k)];
         let v = if ctx.perspective {
-            lanes::unit(q)
+            simd::unit(q)
         } else {
             ctx.view
         };
@@ -647,12 +647,12 @@ fn shade_lanes_run(
         let c = ctx.params.light_lanes(lights, base, p, n, v, &material);
         let left = hi - at;
         if at + 4 <= reach {
-            let mask = M4::first(left);
+            let mask = U4::first(left);
             c[0].store_where(mask, r, at);
             c[1].store_where(mask, g, at);
             c[2].store_where(mask, b, at);
         } else {
-            let c = c.map(F4::to_array);
+            let c = c.map(F4::lanes);
             for j in 0..left.min(4) {
                 (r[at + j], g[at + j], b[at + j]) = (c[0][j], c[1][j], c[2][j]);
             }

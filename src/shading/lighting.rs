@@ -3,7 +3,7 @@
 
 use glam::{DVec3, Vec3};
 
-use super::lanes::{self, F4};
+use crate::simd::{self, F4};
 
 use crate::camera::{local_bounds, Camera};
 use crate::color::decode_rgb;
@@ -110,7 +110,7 @@ impl Exponent {
                 }
                 acc
             }
-            Exponent::Real(n) => F4::new(x.to_array().map(|v| libm::powf(v, n))),
+            Exponent::Real(n) => F4::load(&x.lanes().map(|v| libm::powf(v, n))),
         }
     }
 
@@ -768,35 +768,35 @@ impl Lighting {
                     F4::splat(s.v[1]).sub(p[1]),
                     F4::splat(s.v[2]).sub(p[2]),
                 ];
-                let d2 = lanes::dot(t, t);
+                let d2 = simd::dot(t, t);
                 let inv = d2.rsqrt_or_zero();
                 let l = [t[0].mul(inv), t[1].mul(inv), t[2].mul(inv)];
                 // `falloff`, lane by lane.
                 let atten = F4::splat(2.0 * s.reach2).div(F4::splat(s.reach2).add(d2));
                 (l, Some(atten))
             } else {
-                (lanes::splat3(s.v), None)
+                (simd::splat3(s.v), None)
             };
-            let ndl = lanes::dot(n, l);
+            let ndl = simd::dot(n, l);
             let lit = ndl.gt(zero);
             let d = match atten {
                 Some(a) => ndl.mul(a),
                 None => ndl,
             };
-            let d = F4::select(lit, d, zero);
+            let d = lit.select_f(d, zero);
             for k in 0..3 {
                 diffuse[k] = diffuse[k].add(F4::splat(s.radiance[k]).mul(d));
             }
             if lit_spec {
                 let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
-                let hinv = lanes::dot(h, h).rsqrt_or_zero();
-                let ndh = lanes::dot(n, h).mul(hinv).pos();
+                let hinv = simd::dot(h, h).rsqrt_or_zero();
+                let ndh = simd::dot(n, h).mul(hinv).pos();
                 let x = F4::splat(m.specular).mul(m.shininess.pow_lanes(ndh));
                 let x = match atten {
                     Some(a) => x.mul(a),
                     None => x,
                 };
-                let sp = F4::select(lit, x, zero);
+                let sp = lit.select_f(x, zero);
                 for k in 0..3 {
                     spec[k] = spec[k].add(F4::splat(s.radiance[k]).mul(sp));
                 }
@@ -806,7 +806,7 @@ impl Lighting {
             None => [F4::splat(m.ambient); 3],
             Some((sky, ground)) => {
                 let half = F4::splat(0.5);
-                let t = half.add(half.mul(lanes::dot(n, lanes::splat3(self.up))));
+                let t = half.add(half.mul(simd::dot(n, simd::splat3(self.up))));
                 let i = F4::splat(m.ambient);
                 [0, 1, 2]
                     .map(|k| i.mul(F4::splat(ground[k]).add(F4::splat(sky[k] - ground[k]).mul(t))))
@@ -815,8 +815,8 @@ impl Lighting {
         let rim = if self.fresnel.0 > 0.0 {
             // 1 − clamp(n·v, 0, 1)
             let one = F4::splat(1.0);
-            let c = lanes::dot(n, v).pos();
-            let c = F4::select(c.lt(one), c, one);
+            let c = simd::dot(n, v).pos();
+            let c = c.lt(one).select_f(c, one);
             F4::splat(self.fresnel.0).mul(self.fresnel.1.pow_lanes(one.sub(c)))
         } else {
             zero
@@ -1141,7 +1141,7 @@ mod tests {
                     (n, at, v, base)
                 };
                 let s: [_; 4] = std::array::from_fn(sample);
-                let f4 = |g: &dyn Fn(usize) -> f32| F4::new([g(0), g(1), g(2), g(3)]);
+                let f4 = |g: &dyn Fn(usize) -> f32| F4::new(g(0), g(1), g(2), g(3));
                 let vec4 =
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
                 let c = p.light_lanes(
@@ -1152,7 +1152,7 @@ mod tests {
                     vec4(&|j| s[j].2),
                     &m,
                 );
-                let c = c.map(F4::to_array);
+                let c = c.map(F4::lanes);
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
                     let want = p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m);
                     let got = [c[0][j], c[1][j], c[2][j]];

@@ -4,7 +4,6 @@
 
 pub mod colors;
 pub mod groups;
-pub mod lanes;
 pub mod lighting;
 pub mod surface;
 
