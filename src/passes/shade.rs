@@ -297,6 +297,28 @@ struct TriangleData {
     constant: Option<[f32; 3]>,
 }
 
+/// Sub-triangle `sub`'s mesh triangle, its corner normals (turned round
+/// on a back face) and its corner positions, scaled like the eye
+/// (`Lighting::view_scale`: only `eye - p` uses them). Shared by both paths.
+#[inline(always)]
+fn corners(
+    setup: &Setup,
+    surface: &Surface,
+    params: &Lighting,
+    sub: usize,
+) -> (usize, [Vec3; 3], [Vec3; 3]) {
+    let src = setup.source[sub];
+    let t = (src & !BACK_FACING) as usize;
+    let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
+    let tri = surface.indices[t];
+    let normal = match &surface.smooth {
+        Some(cn) => cn.corners[t].map(|c| Vec3::from_array(cn.normals[c as usize]) * sign),
+        None => [surface.face_normals[t] * sign; 3],
+    };
+    let position = tri.map(|v| Vec3::from_array(surface.positions[v as usize]) * params.view_scale);
+    (t, normal, position)
+}
+
 impl TriangleData {
     #[inline]
     fn new<F: Shader>(
@@ -306,17 +328,7 @@ impl TriangleData {
         light: &F,
         sub: usize,
     ) -> TriangleData {
-        let src = setup.source[sub];
-        let t = (src & !BACK_FACING) as usize;
-        let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
-        let tri = surface.indices[t];
-        let normal = match &surface.smooth {
-            Some(cn) => cn.corners[t].map(|c| Vec3::from_array(cn.normals[c as usize]) * sign),
-            None => [surface.face_normals[t] * sign; 3],
-        };
-        // Scaled like the eye (`Lighting::view_scale`): only `eye - p` uses them.
-        let position =
-            tri.map(|v| Vec3::from_array(surface.positions[v as usize]) * params.view_scale);
+        let (t, normal, position) = corners(setup, surface, params, sub);
         let (base, interpolate_base) = surface
             .corner_colors(t)
             .unwrap_or(([params.base; 3], false));
@@ -424,16 +436,7 @@ impl LaneTri {
         sub: usize,
         perspective: bool,
     ) -> LaneTri {
-        let src = setup.source[sub];
-        let t = (src & !BACK_FACING) as usize;
-        let sign = if src & BACK_FACING != 0 { -1.0 } else { 1.0 };
-        let tri = surface.indices[t];
-        let normal = match &surface.smooth {
-            Some(cn) => cn.corners[t].map(|c| Vec3::from_array(cn.normals[c as usize]) * sign),
-            None => [surface.face_normals[t] * sign; 3],
-        };
-        let position =
-            tri.map(|v| Vec3::from_array(surface.positions[v as usize]) * params.view_scale);
+        let (t, normal, position) = corners(setup, surface, params, sub);
         let base = surface
             .corner_colors(t)
             .map_or([Vec3::from_array(params.base); 3], |(c, _)| {

@@ -3,7 +3,7 @@
 
 use glam::{DVec3, Vec3};
 
-use crate::simd::{self, F4};
+use crate::simd::{self, F4, U4};
 
 use crate::camera::{local_bounds, Camera};
 use crate::color::decode_rgb;
@@ -348,6 +348,20 @@ pub struct LaneLight {
     pub v: [f32; 3],
     pub reach2: f32,
     pub radiance: [f32; 3],
+}
+
+/// [`Lighting::light_lanes`]'s sum of one light's term, diffuse or
+/// specular: `acc += radiance · x · atten` where `lit`, lane by lane.
+#[inline(always)]
+fn add_lit(acc: &mut [F4; 3], radiance: [f32; 3], x: F4, atten: Option<F4>, lit: U4) {
+    let x = match atten {
+        Some(a) => x.mul(a),
+        None => x,
+    };
+    let x = lit.select_f(x, F4::zero());
+    for k in 0..3 {
+        acc[k] = acc[k].add(F4::splat(radiance[k]).mul(x));
+    }
 }
 
 /// One to four directional or point Blinn-Phong lights, for
@@ -779,27 +793,13 @@ impl Lighting {
             };
             let ndl = simd::dot(n, l);
             let lit = ndl.gt(zero);
-            let d = match atten {
-                Some(a) => ndl.mul(a),
-                None => ndl,
-            };
-            let d = lit.select_f(d, zero);
-            for k in 0..3 {
-                diffuse[k] = diffuse[k].add(F4::splat(s.radiance[k]).mul(d));
-            }
+            add_lit(&mut diffuse, s.radiance, ndl, atten, lit);
             if lit_spec {
                 let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
                 let hinv = simd::dot(h, h).rsqrt_or_zero();
                 let ndh = simd::dot(n, h).mul(hinv).pos();
                 let x = F4::splat(m.specular).mul(m.shininess.pow_lanes(ndh));
-                let x = match atten {
-                    Some(a) => x.mul(a),
-                    None => x,
-                };
-                let sp = lit.select_f(x, zero);
-                for k in 0..3 {
-                    spec[k] = spec[k].add(F4::splat(s.radiance[k]).mul(sp));
-                }
+                add_lit(&mut spec, s.radiance, x, atten, lit);
             }
         }
         let amb = match self.hemisphere {
