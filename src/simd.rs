@@ -149,26 +149,6 @@ mod imp {
         pub fn splat(x: u32) -> U4 {
             U4(u32x4_splat(x))
         }
-        /// The four values at `s[i..i + 4]` (zero if they are not there).
-        #[inline(always)]
-        pub fn at(s: &[u32], i: usize) -> U4 {
-            let a: &[u32; 4] = s[i..i + 4].try_into().unwrap_or(&[0; 4]);
-            // SAFETY: as `F4::at`.
-            #[allow(unsafe_code)]
-            U4(unsafe { v128_load(a.as_ptr() as *const v128) })
-        }
-        /// Writes the lanes where `m` is set into `s[i..i + 4]`.
-        #[inline(always)]
-        pub fn store_where(self, m: U4, s: &mut [u32], i: usize) {
-            if let Ok(a) = <&mut [u32; 4]>::try_from(&mut s[i..i + 4]) {
-                let p = a.as_mut_ptr() as *mut v128;
-                // SAFETY: as `F4::store_where`.
-                #[allow(unsafe_code)]
-                unsafe {
-                    v128_store(p, v128_bitselect(self.0, v128_load(p), m.0))
-                }
-            }
-        }
         /// All ones in the lanes where `b` is true.
         #[inline(always)]
         pub fn from_bools(b: [bool; 4]) -> U4 {
@@ -390,18 +370,6 @@ mod imp {
             U4([x; 4])
         }
         #[inline(always)]
-        pub fn at(s: &[u32], i: usize) -> U4 {
-            U4(s[i..i + 4].try_into().unwrap_or([0; 4]))
-        }
-        #[inline(always)]
-        pub fn store_where(self, m: U4, s: &mut [u32], i: usize) {
-            for (k, o) in s[i..i + 4].iter_mut().enumerate() {
-                if m.0[k] != 0 {
-                    *o = self.0[k];
-                }
-            }
-        }
-        #[inline(always)]
         pub fn from_bools(b: [bool; 4]) -> U4 {
             U4(map(b, mask))
         }
@@ -564,15 +532,15 @@ mod tests {
         assert_eq!(a.pos().lanes(), [1.0, 0.0, 0.0, 9.0]);
         assert_eq!(a.rsqrt_or_zero().lanes(), [1.0, 0.0, 0.0, 1.0 / 3.0]);
         assert_eq!(a.gt(b).select_f(a, b).lanes(), [3.0, 0.5, 0.0, 9.0]);
-        let ids = [7, u32::MAX, 0, u32::MAX, 5];
-        let none = U4::at(&ids, 1).eq(U4::splat(u32::MAX));
+        let none = U4::new(u32::MAX, 0, u32::MAX, 5).eq(U4::splat(u32::MAX));
         assert_eq!(none.not().bitmask(), 0b1010);
         let mut out = [0.0f32; 6];
         a.store_where(U4::from_bools([true, false, true, true]), &mut out, 1);
         assert_eq!(out, [0.0, 1.0, 0.0, 0.0, 9.0, 0.0]);
-        let mut t = [1u32; 6];
-        U4::new(5, 6, 7, 8).store_where(U4::first(2), &mut t, 2);
-        assert_eq!(t, [1, 1, 5, 6, 1, 1]);
+        let mut t = [1.0f32; 6];
+        F4::new(5.0, 6.0, 7.0, 8.0).store_where(U4::first(2), &mut t, 2);
+        assert_eq!(t, [1.0, 1.0, 5.0, 6.0, 1.0, 1.0]);
+        assert_eq!(F4::at(&t, 1).lanes(), [1.0, 5.0, 6.0, 1.0]);
         assert_eq!(U4::first(0).bitmask(), 0);
         assert_eq!(U4::first(9).bitmask(), 0b1111);
         let u = unit([F4::splat(3.0), F4::splat(0.0), F4::new(4.0, 0.0, 4.0, 4.0)]);
