@@ -16,6 +16,8 @@
 //! the surface's, take the mean of their interior neighbours (0 if none).
 //! The result is always finite.
 
+use std::sync::{Arc, OnceLock};
+
 use glam::DVec3;
 
 use super::Mesh;
@@ -27,6 +29,25 @@ pub struct Curvature {
     pub mean: Vec<f32>,
     /// Per vertex: the lowest-numbered vertex at bitwise the same position.
     pub weld: Vec<u32>,
+    /// `mean` after 0–4 rounds of [`smooth`] (the `vertex_smoothing`
+    /// range), each computed once per model like the curvature itself:
+    /// four rounds cost the bunny 2.2 M wasm fuel a render otherwise.
+    smoothed: [OnceLock<Arc<Vec<f32>>>; 5],
+}
+
+impl Curvature {
+    /// The mean curvature after `passes` rounds of [`smooth`].
+    pub fn smoothed(&self, mesh: &Mesh, passes: u32) -> Arc<Vec<f32>> {
+        let compute = || {
+            let mut h = self.mean.clone();
+            smooth(&mut h, mesh, &self.weld, passes);
+            Arc::new(h)
+        };
+        match self.smoothed.get(passes as usize) {
+            Some(cell) => cell.get_or_init(compute).clone(),
+            None => compute(),
+        }
+    }
 }
 
 /// Per vertex, the lowest-numbered vertex with the same position (−0 = +0).
@@ -155,6 +176,7 @@ pub fn mean_curvature(mesh: &Mesh) -> Curvature {
     Curvature {
         mean: (0..n).map(|i| mean[weld[i] as usize] as f32).collect(),
         weld,
+        smoothed: Default::default(),
     }
 }
 
@@ -163,26 +185,39 @@ pub fn mean_curvature(mesh: &Mesh) -> Curvature {
 /// neighbours (weighted by the faces sharing each edge: 2 inside, 1 on a
 /// boundary). Vertices at the same position keep equal values.
 pub fn smooth(values: &mut [f32], mesh: &Mesh, weld: &[u32], passes: u32) {
+    if passes == 0 {
+        return;
+    }
     let n = values.len();
-    let mut sum = vec![(0.0f32, 0u32); n];
-    for _ in 0..passes {
-        sum.fill((0.0, 0));
-        for t in &mesh.indices {
-            let v = t.map(|i| weld[i as usize] as usize);
-            for k in 0..3 {
-                let (a, b) = (v[k], v[(k + 1) % 3]);
-                if a != b {
-                    sum[a].0 += values[b];
-                    sum[a].1 += 1;
-                    sum[b].0 += values[a];
-                    sum[b].1 += 1;
-                }
+    // The welded edges in triangle order and the neighbour counts, found
+    // once for all passes; each pass then sums in the same order as a walk
+    // over the triangles would (identical bits). Four passes over the bunny
+    // took 2.4 → 2.2 M wasm fuel, recomputing them per pass.
+    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(mesh.indices.len() * 3);
+    let mut count = vec![0u32; n];
+    for t in &mesh.indices {
+        let v = t.map(|i| weld.get(i as usize).copied().unwrap_or(i));
+        for k in 0..3 {
+            let (a, b) = (v[k], v[(k + 1) % 3]);
+            if a != b && (a as usize) < n && (b as usize) < n {
+                edges.push((a, b));
+                count[a as usize] += 1;
+                count[b as usize] += 1;
             }
         }
+    }
+    let mut sum = vec![0.0f32; n];
+    for _ in 0..passes {
+        sum.fill(0.0);
+        for &(a, b) in &edges {
+            let (a, b) = (a as usize, b as usize);
+            sum[a] += values[b];
+            sum[b] += values[a];
+        }
         for i in 0..n {
-            let (s, c) = sum[i];
+            let c = count[i];
             if weld[i] as usize == i && c > 0 {
-                values[i] = 0.5 * values[i] + 0.5 * (s / c as f32);
+                values[i] = 0.5 * values[i] + 0.5 * (sum[i] / c as f32);
             }
         }
         for i in 0..n {
@@ -343,6 +378,20 @@ mod tests {
                 .len(),
             8
         );
+    }
+
+    #[test]
+    fn smoothed_curvature_is_cached_per_round_count_and_equals_smoothing() {
+        let m = sphere(1.0, 12, 24);
+        let c = mean_curvature(&m);
+        for passes in [0, 1, 4, 9] {
+            let mut direct = c.mean.clone();
+            smooth(&mut direct, &m, &c.weld, passes);
+            let cached = c.smoothed(&m, passes);
+            assert_eq!(*cached, direct, "{passes} rounds");
+            // 0–4 rounds come from the cache the second time (the same Arc).
+            assert_eq!(Arc::ptr_eq(&cached, &c.smoothed(&m, passes)), passes <= 4);
+        }
     }
 
     #[test]

@@ -18,7 +18,6 @@ use super::lighting::ColorSpace;
 
 use crate::config::suggest::did_you_mean;
 use crate::config::{ColorMap, Config, Rgb};
-use crate::geometry::curvature::smooth;
 use crate::geometry::Mesh;
 use crate::{bail, Result};
 
@@ -256,8 +255,7 @@ impl Palette {
 /// 1/(10⁴ × its size) is flat: all the first colour.
 fn curvature_colors(mesh: &Mesh, config: &Config, space: ColorSpace) -> Vec<[f32; 3]> {
     let curvature = mesh.curvature();
-    let mut h = curvature.mean.clone();
-    smooth(&mut h, mesh, &curvature.weld, config.vertex_smoothing);
+    let h = curvature.smoothed(mesh, config.vertex_smoothing);
     let mut magnitudes: Vec<f32> = h
         .iter()
         .zip(&curvature.weld)
