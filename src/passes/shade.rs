@@ -177,11 +177,7 @@ fn shade_run<F: Shader>(
         let mut x = 0;
         while x < tw {
             let id = ids[row + x];
-            // The run of samples covered by the same sub-triangle.
-            let mut end = x + 1;
-            while end < tw && ids[row + end] == id {
-                end += 1;
-            }
+            let end = run_end(&ids[row..row + tw], x);
             if id != NONE {
                 // Everything the run needs from its triangle, fetched once
                 // per tile: a triangle's runs on later rows find it here.
@@ -577,10 +573,7 @@ fn shade_lanes(
         let mut x = 0;
         while x < tw {
             let id = ids[row + x];
-            let mut end = x + 1;
-            while end < tw && ids[row + end] == id {
-                end += 1;
-            }
+            let end = run_end(&ids[row..row + tw], x);
             if id == NONE {
                 x = end;
                 continue;
@@ -662,6 +655,18 @@ fn shade_lanes_run(
         }
         at += 4;
     }
+}
+
+/// Where the run of samples starting at `x` that show the same
+/// sub-triangle ends (exclusive), in one row of the id plane.
+#[inline(always)]
+fn run_end(row: &[u32], x: usize) -> usize {
+    let id = row[x];
+    let mut end = x + 1;
+    while end < row.len() && row[end] == id {
+        end += 1;
+    }
+    end
 }
 
 #[cfg(test)]

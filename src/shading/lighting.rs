@@ -970,6 +970,18 @@ impl Lighting {
 mod tests {
     use super::*;
 
+    /// A white disk light of radius 1 at z = 4.
+    fn unit_disk() -> Source {
+        Source {
+            emitter: Emitter::Disk {
+                position: [0.0, 0.0, 4.0],
+                radius: 1.0,
+                reach2: 16.0,
+            },
+            radiance: [1.0; 3],
+        }
+    }
+
     const BASE: [f32; 3] = [0.5, 0.25, 1.0];
 
     fn directional(towards: [f32; 3], radiance: [f32; 3]) -> Source {
@@ -1091,14 +1103,7 @@ mod tests {
         // What does not pack: one light, five, a disk.
         assert_eq!(LightPack::new(&p.lights[..1]), None);
         assert_eq!(LightPack::new(&[p.lights[0]; 5]), None);
-        let disk = Source {
-            emitter: Emitter::Disk {
-                position: [0.0, 0.0, 4.0],
-                radius: 1.0,
-                reach2: 16.0,
-            },
-            radiance: [1.0; 3],
-        };
+        let disk = unit_disk();
         assert_eq!(LightPack::new(&[p.lights[0], disk]), None);
     }
 
@@ -1161,14 +1166,7 @@ mod tests {
             }
         }
         // What does not go in lanes: a disk, five lights, translucency, cel.
-        let disk = Source {
-            emitter: Emitter::Disk {
-                position: [0.0, 0.0, 4.0],
-                radius: 1.0,
-                reach2: 16.0,
-            },
-            radiance: [1.0; 3],
-        };
+        let disk = unit_disk();
         p.lights = vec![disk];
         assert!(LaneLights::of(&p).is_none());
         p.lights = vec![directional([0.0, 0.0, 1.0], [1.0; 3]); 5];
