@@ -12,6 +12,10 @@ use maquette::io::{load, ModelFormat};
 use maquette::{render, Image};
 use serde_json::json;
 
+#[path = "support/images.rs"]
+mod images;
+use images::px;
+
 /// A UV sphere of radius 1 at the origin: `rings` latitude bands of
 /// `segments` quads, wound counter-clockwise from outside.
 fn sphere(segments: u32, rings: u32) -> Mesh {
@@ -48,16 +52,6 @@ fn image(mesh: &Mesh, config: &Config) -> Image {
         .expect("renders")
         .into_image()
         .expect("raster")
-}
-
-fn px(img: &Image, x: u32, y: u32) -> [u8; 4] {
-    let o = ((y * img.width + x) * 4) as usize;
-    [
-        img.rgba[o],
-        img.rgba[o + 1],
-        img.rgba[o + 2],
-        img.rgba[o + 3],
-    ]
 }
 
 /// The ideal sphere's hit of the ray through the centre of pixel (x, y),

@@ -5,6 +5,10 @@ use maquette::geometry::Mesh;
 use maquette::io::{load, ModelFormat};
 use maquette::{render, Image};
 
+#[path = "support/images.rs"]
+mod images;
+use images::{px, save};
+
 fn model(name: &str) -> Mesh {
     let path = format!("{}/../shared/models/{name}", env!("CARGO_MANIFEST_DIR"));
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -23,29 +27,6 @@ fn image(mesh: &Mesh, config: &Config) -> Image {
 /// another branch; its opacity and stroke are these passes').
 fn options(json: &str) -> Config {
     Config::parse_json(json).unwrap_or_else(|e| panic!("{json}: {e}"))
-}
-
-fn save(name: &str, img: &Image) {
-    let dir = format!("{}/target/review", env!("CARGO_MANIFEST_DIR"));
-    std::fs::create_dir_all(&dir).ok();
-    image::save_buffer(
-        format!("{dir}/{name}.png"),
-        &img.rgba,
-        img.width,
-        img.height,
-        image::ColorType::Rgba8,
-    )
-    .ok();
-}
-
-fn px(img: &Image, x: u32, y: u32) -> [u8; 4] {
-    let o = ((y * img.width + x) * 4) as usize;
-    [
-        img.rgba[o],
-        img.rgba[o + 1],
-        img.rgba[o + 2],
-        img.rgba[o + 3],
-    ]
 }
 
 fn decode(c: u8) -> f64 {

@@ -4,6 +4,10 @@ use maquette::config::{Antialias, Config, Rgb};
 use maquette::io::{load, ModelFormat};
 use maquette::{render, Image};
 
+#[path = "support/images.rs"]
+mod images;
+use images::{px, save};
+
 fn model(name: &str) -> maquette::geometry::Mesh {
     let path = format!("{}/../shared/models/{name}", env!("CARGO_MANIFEST_DIR"));
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -16,29 +20,6 @@ fn image(mesh: &maquette::geometry::Mesh, config: &Config) -> Image {
         .expect("renders")
         .into_image()
         .expect("raster")
-}
-
-fn save(name: &str, img: &Image) {
-    let dir = format!("{}/target/review", env!("CARGO_MANIFEST_DIR"));
-    std::fs::create_dir_all(&dir).ok();
-    image::save_buffer(
-        format!("{dir}/{name}.png"),
-        &img.rgba,
-        img.width,
-        img.height,
-        image::ColorType::Rgba8,
-    )
-    .ok();
-}
-
-fn px(img: &Image, x: u32, y: u32) -> [u8; 4] {
-    let o = ((y * img.width + x) * 4) as usize;
-    [
-        img.rgba[o],
-        img.rgba[o + 1],
-        img.rgba[o + 2],
-        img.rgba[o + 3],
-    ]
 }
 
 fn coverage(img: &Image, bg: [u8; 4]) -> f64 {

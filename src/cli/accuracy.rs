@@ -440,7 +440,13 @@ pub fn run(args: &BenchArgs) -> Result<String> {
     let total = started.elapsed().as_secs_f64();
     let mut report = table(&rows, size, side, total, &reference_secs);
     if probe.is_some() {
-        report.push_str(&pass_table(&per_pass));
+        report.push_str(&super::bench::pass_table(
+            "\n## Fuel per pass at the default setting\n\nDefault shading, `antialias: 1` (FXAA), from \
+             `--passes` (a `fuel-probe` build of the plugin), in Mfuel: *parse* from a first render, \
+             the rest from a second render of the cached model.\n\n",
+            "scene",
+            &per_pass,
+        ));
     }
     let out = args
         .out
@@ -636,39 +642,6 @@ fn table(rows: &[Row], size: u32, side: u32, total: f64, reference: &[(String, f
             r.full_mean,
             if r.full_mean <= 0.5 { "yes" } else { "no" }
         ));
-    }
-    s
-}
-
-fn pass_table(rows: &[(String, Vec<(String, u64)>)]) -> String {
-    let mut names: Vec<&str> = Vec::new();
-    for (_, spans) in rows {
-        for (n, _) in spans {
-            if !names.contains(&n.as_str()) {
-                names.push(n);
-            }
-        }
-    }
-    let mut s = String::from(
-        "\n## Fuel per pass at the default setting\n\nDefault shading, `antialias: 1` (FXAA), from \
-         `--passes` (a `fuel-probe` build of the plugin), in Mfuel: *parse* from a first render, \
-         the rest from a second render of the cached model.\n\n| scene |",
-    );
-    for n in &names {
-        s.push_str(&format!(" {n} |"));
-    }
-    s.push_str("\n|---|");
-    s.push_str(&"---:|".repeat(names.len()));
-    s.push('\n');
-    for (case, spans) in rows {
-        s.push_str(&format!("| {case} |"));
-        for n in &names {
-            match spans.iter().find(|(m, _)| m == n) {
-                Some((_, f)) => s.push_str(&format!(" {} |", mfuel(*f))),
-                None => s.push_str(" |"),
-            }
-        }
-        s.push('\n');
     }
     s
 }

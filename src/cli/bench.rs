@@ -467,7 +467,13 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         wasm.as_ref().map(|_| wasm_path.as_path()),
     );
     if probe.is_some() {
-        report.push_str(&pass_table(&per_pass));
+        report.push_str(&pass_table(
+            "\n## Fuel per pass\n\nFrom `--passes`, a `fuel-probe` build of the plugin, in Mfuel. *parse*: the \
+             first render's parse; the other columns: a second render of the cached model, each pass \
+             summed over its tiles; *other*: the rest of that call (the protocol, the config, stage setup).\n\n",
+            "case",
+            &per_pass,
+        ));
     }
     if !extra.is_empty() {
         let note = format!(
@@ -524,8 +530,13 @@ pub(super) fn pass_fuel(
     Ok(spans)
 }
 
-/// The per-pass table: one row per case, one column per span, in Mfuel.
-fn pass_table(rows: &[(String, Vec<(String, u64)>)]) -> String {
+/// A per-pass table after `intro` (its heading and prose): one row per
+/// case, one column per span in order of first appearance, in Mfuel.
+pub(super) fn pass_table(
+    intro: &str,
+    first_column: &str,
+    rows: &[(String, Vec<(String, u64)>)],
+) -> String {
     let mut names: Vec<&str> = Vec::new();
     for (_, spans) in rows {
         for (n, _) in spans {
@@ -534,11 +545,7 @@ fn pass_table(rows: &[(String, Vec<(String, u64)>)]) -> String {
             }
         }
     }
-    let mut s = String::from(
-        "\n## Fuel per pass\n\nFrom `--passes`, a `fuel-probe` build of the plugin, in Mfuel. *parse*: the \
-         first render's parse; the other columns: a second render of the cached model, each pass \
-         summed over its tiles; *other*: the rest of that call (the protocol, the config, stage setup).\n\n| case |",
-    );
+    let mut s = format!("{intro}| {first_column} |");
     for n in &names {
         s.push_str(&format!(" {n} |"));
     }
