@@ -521,9 +521,6 @@ impl LaneTri {
 struct LaneRun<'a> {
     params: &'a Lighting,
     lights: &'a LaneLights,
-    perspective: bool,
-    colors: bool,
-    weighted: bool,
     eye: [F4; 3],
     view: [F4; 3],
     base: [F4; 3],
@@ -541,6 +538,10 @@ struct LaneRun<'a> {
 /// run's quantities into per-row scratch columns and lit whole rows four
 /// at a time, no lane idle: the scratch writes and reads cost more than
 /// the idle lanes of short runs do.)
+///
+/// One copy of the tile loop per (perspective, point lights, colours),
+/// so a chunk runs only its own case's code: with the three decided per
+/// chunk, the default bunny's 19.6k chunks cost about 380 fuel each.
 fn shade_lanes(
     setup: &Setup,
     surface: &Surface,
@@ -550,22 +551,41 @@ fn shade_lanes(
     ids: &[u32],
     out: [&mut &mut [f32]; 3],
 ) {
-    let (ox, oy, tw, th) = rect;
-    let [r, g, b] = out;
-    let one = 256i64;
-    let tw = tw as usize;
     let perspective = params.view_dir.is_none();
     let colors = surface.vertex_colors.is_some() || surface.face_colors.is_some();
     let ctx = LaneRun {
         params,
         lights,
-        perspective,
-        colors,
-        weighted: colors || lights.points,
         eye: simd::splat3(params.eye),
         view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
         base: simd::splat3(params.base),
     };
+    macro_rules! tile {
+        ($($p:literal, $l:literal, $c:literal);*) => {
+            match (perspective, lights.points, colors) {
+                $(($p, $l, $c) => shade_lanes_tile::<$p, $l, $c>(setup, surface, &ctx, rect, ids, out),)*
+            }
+        };
+    }
+    tile!(true, false, false; true, false, true; true, true, false; true, true, true;
+          false, false, false; false, false, true; false, true, false; false, true, true);
+}
+
+/// [`shade_lanes`] for one case: a perspective view or a parallel one,
+/// some point light or none, colours from the file or not.
+#[inline(never)]
+fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
+    setup: &Setup,
+    surface: &Surface,
+    ctx: &LaneRun,
+    rect: (u32, u32, u32, u32),
+    ids: &[u32],
+    out: [&mut &mut [f32]; 3],
+) {
+    let (ox, oy, tw, th) = rect;
+    let [r, g, b] = out;
+    let one = 256i64;
+    let tw = tw as usize;
     let mut cache: Vec<(u32, LaneTri)> = vec![(NONE, LaneTri::default()); LANE_CACHE];
     for y in 0..th as usize {
         let row = y * tw;
@@ -582,7 +602,7 @@ fn shade_lanes(
             if slot.0 != id {
                 *slot = (
                     id,
-                    LaneTri::new(setup, surface, params, id as usize, perspective),
+                    LaneTri::new(setup, surface, ctx.params, id as usize, PERSPECTIVE),
                 );
             }
             let tri = &slot.1;
@@ -590,7 +610,15 @@ fn shade_lanes(
             // The run's samples, and the chunk reach of the row.
             let (lo, hi) = (row + x, row + end);
             let room = (row + tw - lo).min(4 * (end - x).div_ceil(4));
-            shade_lanes_run(&ctx, &start, &tri.step, [r, g, b], lo, hi, lo + room);
+            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS>(
+                ctx,
+                &start,
+                &tri.step,
+                [r, g, b],
+                lo,
+                hi,
+                lo + room,
+            );
             x = end;
         }
     }
@@ -601,7 +629,7 @@ fn shade_lanes(
 /// chunks may load and store as far as `reach` (the lanes past `hi` keep
 /// their values). Inlined: apart, 14.7 M fuel against 14.4.
 #[inline(always)]
-fn shade_lanes_run(
+fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
     ctx: &LaneRun,
     start: &[f32; QUANTITIES],
     step: &[f32; QUANTITIES],
@@ -620,27 +648,23 @@ fn shade_lanes_run(
         let k = F4::splat((at - lo) as f32).add(offsets);
         let n = simd::unit([line(QN, k), line(QN + 1, k), line(QN + 2, k)]);
         let q = [line(QV, k), line(QV + 1, k), line(QV + 2, k)];
-        let v = if ctx.perspective {
-            simd::unit(q)
-        } else {
-            ctx.view
-        };
-        let inv_w = if ctx.weighted {
+        let v = if PERSPECTIVE { simd::unit(q) } else { ctx.view };
+        let inv_w = if COLORS || POINTS {
             F4::splat(1.0).div(line(QS, k))
         } else {
             F4::splat(1.0)
         };
-        let p = match (lights.points, ctx.perspective) {
+        let p = match (POINTS, PERSPECTIVE) {
             (false, _) => q,
             (true, true) => [0, 1, 2].map(|a| ctx.eye[a].sub(q[a].mul(inv_w))),
             (true, false) => [0, 1, 2].map(|a| q[a].mul(inv_w)),
         };
-        let base = if ctx.colors {
+        let base = if COLORS {
             [0, 1, 2].map(|a| line(QC + a, k).mul(inv_w))
         } else {
             ctx.base
         };
-        let c = ctx.params.light_lanes(lights, base, p, n, v, &material);
+        let c = ctx.params.light_lanes::<POINTS>(lights, base, p, n, v, &material);
         let left = hi - at;
         if at + 4 <= reach {
             let mask = U4::first(left);

@@ -762,8 +762,10 @@ impl Lighting {
     /// lights), base colours `base`. The same formula as `light_key` and
     /// `light_many` up to rounding (n·l, the sums, in another order); the
     /// shade pass's loop for every light list it packs (see `shade.rs`).
+    /// `POINTS`: some light has a position (`lights.points`); without,
+    /// the point-light code is not in the loop at all.
     #[inline(always)]
-    pub fn light_lanes(
+    pub fn light_lanes<const POINTS: bool>(
         &self,
         lights: &LaneLights,
         base: [F4; 3],
@@ -776,7 +778,7 @@ impl Lighting {
         let lit_spec = m.specular > 0.0;
         let (mut diffuse, mut spec) = ([zero; 3], [zero; 3]);
         for s in &lights.lights[..lights.count] {
-            let (l, atten) = if s.point {
+            let (l, atten) = if POINTS && s.point {
                 let t = [
                     F4::splat(s.v[0]).sub(p[0]),
                     F4::splat(s.v[1]).sub(p[1]),
@@ -1149,7 +1151,7 @@ mod tests {
                 let f4 = |g: &dyn Fn(usize) -> f32| F4::new(g(0), g(1), g(2), g(3));
                 let vec4 =
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
-                let c = p.light_lanes(
+                let c = p.light_lanes::<true>(
                     &lanes_of,
                     [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
                     vec4(&|j| s[j].1),
