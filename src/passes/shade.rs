@@ -561,20 +561,22 @@ fn shade_lanes(
         base: simd::splat3(params.base),
     };
     macro_rules! tile {
-        ($($p:literal, $l:literal, $c:literal);*) => {
-            match (perspective, lights.points, colors) {
-                $(($p, $l, $c) => shade_lanes_tile::<$p, $l, $c>(setup, surface, &ctx, rect, ids, out),)*
+        ($($p:literal, $l:literal, $c:literal, $one:pat => $o:literal);*) => {
+            match (perspective, lights.points, colors, lights.count == 1) {
+                $(($p, $l, $c, $one) => shade_lanes_tile::<$p, $l, $c, $o>(setup, surface, &ctx, rect, ids, out),)*
             }
         };
     }
-    tile!(true, false, false; true, false, true; true, true, false; true, true, true;
-          false, false, false; false, false, true; false, true, false; false, true, true);
+    tile!(true, false, false, true => true; false, false, false, true => true;
+          true, false, false, false => false; false, false, false, false => false;
+          true, false, true, _ => false; true, true, false, _ => false; true, true, true, _ => false;
+          false, false, true, _ => false; false, true, false, _ => false; false, true, true, _ => false);
 }
 
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
 /// some point light or none, colours from the file or not.
 #[inline(never)]
-fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
+fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool, const ONE: bool>(
     setup: &Setup,
     surface: &Surface,
     ctx: &LaneRun,
@@ -610,7 +612,7 @@ fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: b
             // The run's samples, and the chunk reach of the row.
             let (lo, hi) = (row + x, row + end);
             let room = (row + tw - lo).min(4 * (end - x).div_ceil(4));
-            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS>(
+            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE>(
                 ctx,
                 &start,
                 &tri.step,
@@ -629,7 +631,7 @@ fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: b
 /// chunks may load and store as far as `reach` (the lanes past `hi` keep
 /// their values). Inlined: apart, 14.7 M fuel against 14.4.
 #[inline(always)]
-fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
+fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool, const ONE: bool>(
     ctx: &LaneRun,
     start: &[f32; QUANTITIES],
     step: &[f32; QUANTITIES],
@@ -644,7 +646,7 @@ fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bo
     let line = |q: usize, i: F4| F4::splat(start[q]).add(F4::splat(step[q]).mul(i));
     let offsets = F4::new(0.0, 1.0, 2.0, 3.0);
     let mut at = lo;
-    while at < hi {
+    loop {
         let k = F4::splat((at - lo) as f32).add(offsets);
         let n = simd::unit([line(QN, k), line(QN + 1, k), line(QN + 2, k)]);
         let q = [line(QV, k), line(QV + 1, k), line(QV + 2, k)];
@@ -664,7 +666,7 @@ fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bo
         } else {
             ctx.base
         };
-        let c = ctx.params.light_lanes::<POINTS>(lights, base, p, n, v, &material);
+        let c = ctx.params.light_lanes::<POINTS, ONE>(lights, base, p, n, v, &material);
         let left = hi - at;
         if at + 4 <= reach {
             let mask = U4::first(left);
@@ -678,6 +680,9 @@ fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bo
             }
         }
         at += 4;
+        if at >= hi {
+            break;
+        }
     }
 }
 

@@ -763,9 +763,10 @@ impl Lighting {
     /// `light_many` up to rounding (n·l, the sums, in another order); the
     /// shade pass's loop for every light list it packs (see `shade.rs`).
     /// `POINTS`: some light has a position (`lights.points`); without,
-    /// the point-light code is not in the loop at all.
+    /// the point-light code is not in the loop at all. `ONE`: there is
+    /// exactly one light, and no loop.
     #[inline(always)]
-    pub fn light_lanes<const POINTS: bool>(
+    pub fn light_lanes<const POINTS: bool, const ONE: bool>(
         &self,
         lights: &LaneLights,
         base: [F4; 3],
@@ -777,7 +778,8 @@ impl Lighting {
         let zero = F4::zero();
         let lit_spec = m.specular > 0.0;
         let (mut diffuse, mut spec) = ([zero; 3], [zero; 3]);
-        for s in &lights.lights[..lights.count] {
+        let count = if ONE { 1 } else { lights.count };
+        for s in &lights.lights[..count] {
             let (l, atten) = if POINTS && s.point {
                 let t = [
                     F4::splat(s.v[0]).sub(p[0]),
@@ -1151,7 +1153,7 @@ mod tests {
                 let f4 = |g: &dyn Fn(usize) -> f32| F4::new(g(0), g(1), g(2), g(3));
                 let vec4 =
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
-                let c = p.light_lanes::<true>(
+                let c = p.light_lanes::<true, false>(
                     &lanes_of,
                     [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
                     vec4(&|j| s[j].1),
