@@ -576,7 +576,12 @@ fn shade_lanes(
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
 /// some point light or none, colours from the file or not.
 #[inline(never)]
-fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool, const ONE: bool>(
+fn shade_lanes_tile<
+    const PERSPECTIVE: bool,
+    const POINTS: bool,
+    const COLORS: bool,
+    const ONE: bool,
+>(
     setup: &Setup,
     surface: &Surface,
     ctx: &LaneRun,
@@ -631,7 +636,12 @@ fn shade_lanes_tile<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: b
 /// chunks may load and store as far as `reach` (the lanes past `hi` keep
 /// their values). Inlined: apart, 14.7 M fuel against 14.4.
 #[inline(always)]
-fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool, const ONE: bool>(
+fn shade_lanes_run<
+    const PERSPECTIVE: bool,
+    const POINTS: bool,
+    const COLORS: bool,
+    const ONE: bool,
+>(
     ctx: &LaneRun,
     start: &[f32; QUANTITIES],
     step: &[f32; QUANTITIES],
@@ -666,7 +676,9 @@ fn shade_lanes_run<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bo
         } else {
             ctx.base
         };
-        let c = ctx.params.light_lanes::<POINTS, ONE>(lights, base, p, n, v, &material);
+        let c = ctx
+            .params
+            .light_lanes::<POINTS, ONE>(lights, base, p, n, v, &material);
         let left = hi - at;
         if at + 4 <= reach {
             let mask = U4::first(left);
