@@ -35,6 +35,8 @@ struct HostState {
     /// in order of first entry, and the open spans with their fuel at entry.
     spans: Vec<(String, u64)>,
     open: Vec<(String, u64)>,
+    /// Fuel inside outermost spans (a nested span counted once).
+    spanned: u64,
 }
 
 /// The built plugin, instantiated once, ready for calls.
@@ -57,7 +59,11 @@ pub struct Call {
     pub memory_bytes: usize,
     /// Fuel spent inside each probe span (`parse`, `build`, each pass),
     /// summed over tiles; empty unless the plugin is a `fuel-probe` build.
+    /// A span inside another (`corner normals` in `build`) counts in both.
     pub spans: Vec<(String, u64)>,
+    /// Fuel inside outermost spans: the rest of [`Call::fuel`] is outside
+    /// every span.
+    pub spanned: u64,
 }
 
 /// Why a call gave no bytes.
@@ -92,10 +98,25 @@ impl Call {
 }
 
 impl WasmPlugin {
-    /// Compile and instantiate the plugin with fuel metering on.
+    /// Compile and instantiate the plugin with fuel metering on. wasmi
+    /// translates each function on its first call (its default, as in
+    /// Typst), charging 7 fuel per byte of the function's body to that call.
     pub fn load(wasm: &[u8]) -> Result<WasmPlugin> {
+        WasmPlugin::load_with(wasm, wasmi::CompilationMode::LazyTranslation)
+    }
+
+    /// As [`WasmPlugin::load`], but every function translated up front, so
+    /// a call's fuel is execution only: the difference to a first call on
+    /// a [`WasmPlugin::load`]ed plugin is the translation of the functions
+    /// it ran.
+    pub fn load_eager(wasm: &[u8]) -> Result<WasmPlugin> {
+        WasmPlugin::load_with(wasm, wasmi::CompilationMode::Eager)
+    }
+
+    fn load_with(wasm: &[u8], mode: wasmi::CompilationMode) -> Result<WasmPlugin> {
         let mut config = wasmi::Config::default();
         config.consume_fuel(true);
+        config.compilation_mode(mode);
         let engine = Engine::new(&config);
         let module = Module::new(&engine, wasm)
             .map_err(|err| Error::new(format!("the plugin is not a valid wasm module: {err}")))?;
@@ -186,6 +207,7 @@ impl WasmPlugin {
         state.fault = None;
         state.spans.clear();
         state.open.clear();
+        state.spanned = 0;
         self.store
             .set_fuel(FUEL_BUDGET)
             .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
@@ -200,6 +222,7 @@ impl WasmPlugin {
         let state = self.store.data_mut();
         let output = std::mem::take(&mut state.output);
         let spans = std::mem::take(&mut state.spans);
+        let spanned = state.spanned;
         let output = match (outcome, state.fault.take()) {
             (Err(trap), _) => Err(CallError::Trapped(trap.to_string())),
             (Ok(()), Some(fault)) => Err(CallError::Protocol(fault)),
@@ -220,6 +243,7 @@ impl WasmPlugin {
             wall,
             memory_bytes,
             spans,
+            spanned,
         })
     }
 }
@@ -259,6 +283,9 @@ fn probe_span(mut caller: Caller<'_, HostState>, ptr: u32, len: u32, enter: u32)
         let (_, start) = state.open.remove(k);
         // Fuel counts down.
         let used = start.saturating_sub(fuel);
+        if state.open.is_empty() {
+            state.spanned += used;
+        }
         match state.spans.iter_mut().find(|(n, _)| *n == name) {
             Some((_, total)) => *total += used,
             None => state.spans.push((name, used)),

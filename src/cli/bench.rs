@@ -407,6 +407,7 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         None => None,
     };
     let mut per_pass = Vec::new();
+    let mut first_call = Vec::new();
     let mut torus = None;
     let mut rows = Vec::new();
     for mut case in suite() {
@@ -446,6 +447,10 @@ pub fn run(args: &BenchArgs) -> Result<String> {
                 case.name.clone(),
                 pass_fuel(probe, format, &bytes, &options.to_string()).map_err(label)?,
             ));
+            first_call.push((
+                case.name.clone(),
+                first_call_fuel(probe, format, &bytes, &options.to_string()).map_err(label)?,
+            ));
         }
         rows.push(Row {
             name: case.name.clone(),
@@ -473,6 +478,15 @@ pub fn run(args: &BenchArgs) -> Result<String> {
              summed over its tiles; *other*: the rest of that call (the protocol, the config, stage setup).\n\n",
             "case",
             &per_pass,
+        ));
+        report.push_str(&pass_table(
+            "\n## Fuel of the first call\n\nThe first render on a fresh `fuel-probe` plugin, in Mfuel: \
+             each span's execution (`corner normals`, `face normals`, `inside out` run inside `build`), \
+             *translation*: wasmi translating each function the call runs on its first call \
+             (7 fuel per byte of its body), *other*: outside every span, *total*: the call as Typst \
+             makes it.\n\n",
+            "case",
+            &first_call,
         ));
     }
     if !extra.is_empty() {
@@ -524,9 +538,35 @@ pub(super) fn pass_fuel(
     }
     // A model too large for the plugin's cache is parsed again: that too is
     // a span, so `other` stays the rest.
-    let inside: u64 = second.spans.iter().map(|(_, f)| *f).sum();
-    spans.push(("other".to_string(), second.fuel.saturating_sub(inside)));
+    spans.push((
+        "other".to_string(),
+        second.fuel.saturating_sub(second.spanned),
+    ));
     second.into_result()?;
+    Ok(spans)
+}
+
+/// Fuel per probe span of the first render on a fresh `fuel-probe` plugin,
+/// everything translated up front (so the spans are execution only), then
+/// `translation`: what wasmi's lazy translation of the functions the call
+/// ran adds (a first call on a plugin loaded as Typst does, minus the
+/// eager one), and `other`: the rest of the call outside every span.
+pub(super) fn first_call_fuel(
+    probe: &[u8],
+    format: ModelFormat,
+    bytes: &[u8],
+    options: &str,
+) -> Result<Vec<(String, u64)>> {
+    let format_name = format.name().to_ascii_lowercase();
+    let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
+    let lazy = WasmPlugin::load(probe)?.call("render", &args)?;
+    let eager = WasmPlugin::load_eager(probe)?.call("render", &args)?;
+    let mut spans = eager.spans.clone();
+    spans.push(("translation".to_string(), lazy.fuel.saturating_sub(eager.fuel)));
+    spans.push(("other".to_string(), eager.fuel.saturating_sub(eager.spanned)));
+    spans.push(("total".to_string(), lazy.fuel));
+    lazy.into_result()?;
+    eager.into_result()?;
     Ok(spans)
 }
 

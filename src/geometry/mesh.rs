@@ -74,13 +74,15 @@ impl Mesh {
     /// Unit face normals, computed once.
     pub fn face_normals(&self) -> Arc<Vec<Vec3>> {
         self.face_normals
-            .get_or_init(|| Arc::new(face_normals(self)))
+            .get_or_init(|| Arc::new(crate::probe::within("face normals", || face_normals(self))))
             .clone()
     }
 
     /// Whether the closed surface is wound clockwise seen from outside, computed once.
     pub fn is_inside_out(&self) -> bool {
-        *self.inside_out.get_or_init(|| is_inside_out(self))
+        *self
+            .inside_out
+            .get_or_init(|| crate::probe::within("inside out", || is_inside_out(self)))
     }
 
     /// Mean curvature per vertex, computed once.
@@ -93,7 +95,11 @@ impl Mesh {
     /// Smooth normals split at the default crease angle, computed once.
     pub fn corner_normals(&self) -> Arc<CornerNormals> {
         self.corner_normals
-            .get_or_init(|| Arc::new(corner_normals(self, CREASE_DEGREES)))
+            .get_or_init(|| {
+                Arc::new(crate::probe::within("corner normals", || {
+                    corner_normals(self, CREASE_DEGREES)
+                }))
+            })
             .clone()
     }
 
@@ -178,6 +184,10 @@ impl MeshBuilder {
     /// Attribute vectors that are empty, or whose length does not match the
     /// vertex or face count, become `None`.
     pub fn finish(self) -> Mesh {
+        crate::probe::within("mesh finish", || self.recentre())
+    }
+
+    fn recentre(self) -> Mesh {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         // Valid: finite and within a quarter of f32's range (a file's 1e172
