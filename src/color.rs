@@ -79,18 +79,25 @@ impl SrgbEncoder {
             *t = lin as f32;
         }
         // Negative values and NaNs (`x ≥ threshold` false) stay code 0: the
-        // table starts zeroed. One merge walk over the buckets of the
-        // non-negative finite values and the thresholds (both ascending);
-        // +∞'s bucket (and the signalling NaNs sharing it) gets the last code.
+        // table starts zeroed. Over the non-negative finite values and +∞
+        // (whose bucket the signalling NaNs share: the last code), a
+        // bucket's start x is ≥ a threshold t > 0 exactly when its bits are,
+        // so code k fills the buckets from the first one at or above
+        // threshold k−1 to the first one at or above threshold k: 256 fills
+        // instead of a compare per bucket (bunny 500² first call: the
+        // tables 0.9 → 0.1 M fuel).
         let mut first = Box::new([0u8; BUCKETS]);
-        let inf_bucket = (f32::INFINITY.to_bits() >> BUCKET_SHIFT) as usize;
-        let mut code = 0usize;
-        for (b, f) in first.iter_mut().enumerate().take(inf_bucket + 1) {
-            let x = f32::from_bits((b as u32) << BUCKET_SHIFT);
-            while x >= thresholds[code] {
-                code += 1;
-            }
-            *f = code as u8;
+        let end = (f32::INFINITY.to_bits() >> BUCKET_SHIFT) as usize + 1;
+        let start = |t: f32| {
+            let bucket = (t.to_bits() as usize).div_ceil(1 << BUCKET_SHIFT);
+            bucket.min(end)
+        };
+        let mut lo = 0;
+        // The NaN sentinel's bucket is past +∞'s: code 255 runs to the end.
+        for (code, &t) in (0..=255u8).zip(&thresholds) {
+            let hi = start(t);
+            first[lo..hi].fill(code);
+            lo = hi;
         }
         SrgbEncoder { thresholds, first }
     }
@@ -160,6 +167,23 @@ mod tests {
             let below = f32::from_bits(a.to_bits() - 1);
             assert_eq!(enc.encode(below) as usize, k, "below threshold {k}");
             assert_eq!(enc.encode(a) as usize, k + 1, "at threshold {k}");
+        }
+    }
+
+    #[test]
+    fn each_bucket_starts_with_the_count_of_thresholds_below_it() {
+        // The fills against the definition, bucket by bucket: non-negative
+        // finite values and +∞ count, everything else (negatives, NaNs) is 0.
+        let enc = SrgbEncoder::new();
+        let inf = (f32::INFINITY.to_bits() >> BUCKET_SHIFT) as usize;
+        for b in 0..BUCKETS {
+            let x = f32::from_bits((b as u32) << BUCKET_SHIFT);
+            let want = if b <= inf {
+                enc.thresholds[..255].iter().filter(|&&t| x >= t).count() as u8
+            } else {
+                0
+            };
+            assert_eq!(enc.first[b], want, "bucket {b:#x} ({x})");
         }
     }
 

@@ -51,34 +51,24 @@ fn acos_approx(x: f32) -> f32 {
 }
 
 /// Smooth normals split at `crease_degrees`.
+///
+/// A corner's normal is the sum of `weight · normal` over the faces around
+/// its vertex within the crease angle of the corner's own face, in face
+/// order, normalised (the face's own normal if the sum is zero), one entry
+/// per distinct normal of a vertex, in vertex order.
 pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
     let nv = mesh.positions.len();
     let faces = &mesh.indices;
-    let fnorm = face_normals(mesh);
-
-    // Vertex → incident (face, corner) lists in CSR form.
-    let mut start = vec![0u32; nv + 1];
-    for t in faces {
-        for &v in t {
-            start[v as usize + 1] += 1;
-        }
-    }
-    for i in 0..nv {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut incident = vec![0u32; faces.len() * 3];
-    for (f, t) in faces.iter().enumerate() {
-        for (k, &v) in t.iter().enumerate() {
-            incident[fill[v as usize] as usize] = (f * 3 + k) as u32;
-            fill[v as usize] += 1;
-        }
-    }
+    let fnorm = mesh.face_normals();
+    let cos_crease = libm::cosf(crease_degrees.to_radians());
+    let cos_half = libm::cosf(crease_degrees.to_radians() * 0.5);
 
     // Corner angle weights, from each face's three unit edge vectors (three
-    // square roots a face instead of six).
+    // square roots a face instead of six), and each vertex's sum of
+    // weighted face normals over all its faces, added in face order.
     let mut weight = vec![0f32; faces.len() * 3];
-    for (f, t) in faces.iter().enumerate() {
+    let mut whole = vec![Vec3::ZERO; nv];
+    for ((t, w), &n) in faces.iter().zip(weight.chunks_exact_mut(3)).zip(fnorm.iter()) {
         let [a, b, c] = t.map(|i| Vec3::from_array(mesh.positions[i as usize]));
         let (ab, bc, ca) = (
             (b - a).normalize_or_zero(),
@@ -86,54 +76,117 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
             (a - c).normalize_or_zero(),
         );
         // The angle at a corner is between the two edges leaving it.
-        weight[f * 3] = acos_approx((-ca).dot(ab).clamp(-1.0, 1.0));
-        weight[f * 3 + 1] = acos_approx((-ab).dot(bc).clamp(-1.0, 1.0));
-        weight[f * 3 + 2] = acos_approx((-bc).dot(ca).clamp(-1.0, 1.0));
+        let corner = [
+            acos_approx((-ca).dot(ab).clamp(-1.0, 1.0)),
+            acos_approx((-ab).dot(bc).clamp(-1.0, 1.0)),
+            acos_approx((-bc).dot(ca).clamp(-1.0, 1.0)),
+        ];
+        w.copy_from_slice(&corner);
+        for (&v, &wk) in t.iter().zip(&corner) {
+            whole[v as usize] += n * wk;
+        }
     }
 
-    let cos_crease = libm::cosf(crease_degrees.to_radians());
-    // If every face around a vertex is within half the crease angle of one
-    // of them, any two are within the crease angle of each other (angles
-    // obey the triangle inequality), so all its corners share one normal:
-    // O(degree) instead of O(degree²). Took corner normals on the bunny from
-    // 7.7 M to 2.5 M native instructions (callgrind).
-    let cos_half = libm::cosf(crease_degrees.to_radians() * 0.5);
+    // If every face around a vertex is within half the crease angle of its
+    // mean normal, any two are within the crease angle of each other
+    // (angles obey the triangle inequality), so every corner's sum is the
+    // whole one and all share its normal: O(degree), one pass over the
+    // faces, no incidence lists. The mean rather than the first face's
+    // normal as the centre, and the scatter over faces rather than a walk
+    // of each vertex's faces: bunny 500² corner normals 3.9 → 2.9 M fuel
+    // (weights 1.1, this test 0.4, the other vertices' lists 0.3 and
+    // normals 0.8 — 11% of the bunny's vertices —, the ids 0.2),
+    // output identical.
+    let mean: Vec<Option<Vec3>> = whole.iter().map(|s| s.try_normalize()).collect();
+    let mut shared: Vec<bool> = mean.iter().map(Option::is_some).collect();
+    for (t, &n) in faces.iter().zip(fnorm.iter()) {
+        for &v in t {
+            let v = v as usize;
+            if let Some(m) = mean[v] {
+                shared[v] &= m.dot(n) >= cos_half;
+            }
+        }
+    }
+
+    // The other vertices: their incident (face, corner) lists in CSR form.
+    let mut start = vec![0u32; nv + 1];
+    for t in faces {
+        for &v in t {
+            if !shared[v as usize] {
+                start[v as usize + 1] += 1;
+            }
+        }
+    }
+    for i in 0..nv {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut incident = vec![0u32; start[nv] as usize];
+    for (f, t) in faces.iter().enumerate() {
+        for (k, &v) in t.iter().enumerate() {
+            if !shared[v as usize] {
+                incident[fill[v as usize] as usize] = (f * 3 + k) as u32;
+                fill[v as usize] += 1;
+            }
+        }
+    }
+
     let mut out = CornerNormals {
         normals: Vec::with_capacity(nv),
         corners: vec![[0; 3]; faces.len()],
     };
+    // The id of a shared vertex's normal.
+    let mut id_of = vec![0u32; nv];
+    // Per vertex, its faces' normals and angle-weighted normals in the
+    // order of `incident`, gathered once for the tests and sums below.
+    let mut ring: Vec<(Vec3, Vec3)> = Vec::new();
     // Per vertex, the normals emitted so far (dedupe within the vertex).
     let mut local: Vec<(Vec3, u32)> = Vec::new();
     for v in 0..nv {
-        local.clear();
-        let around = &incident[start[v] as usize..start[v + 1] as usize];
-        if let Some(&c0) = around.first() {
-            let n0 = fnorm[(c0 / 3) as usize];
-            if around
-                .iter()
-                .all(|&c| n0.dot(fnorm[(c / 3) as usize]) >= cos_half)
-            {
-                let sum: Vec3 = around
-                    .iter()
-                    .map(|&c| fnorm[(c / 3) as usize] * weight[c as usize])
-                    .sum();
-                let id = out.normals.len() as u32;
-                out.normals
-                    .push(sum.try_normalize().unwrap_or(n0).to_array());
-                for &c in around {
-                    out.corners[(c / 3) as usize][(c % 3) as usize] = id;
-                }
-                continue;
-            }
+        if let (true, Some(m)) = (shared[v], mean[v]) {
+            id_of[v] = out.normals.len() as u32;
+            out.normals.push(m.to_array());
+            continue;
         }
-        for &c in around {
-            let f = (c / 3) as usize;
-            let nf = fnorm[f];
+        let around = &incident[start[v] as usize..start[v + 1] as usize];
+        ring.clear();
+        ring.extend(around.iter().map(|&c| {
+            let n = fnorm[(c / 3) as usize];
+            (n, n * weight[c as usize])
+        }));
+        let Some(&(n0, _)) = ring.first() else {
+            continue;
+        };
+        let one_normal = if ring.iter().all(|&(n, _)| n0.dot(n) >= cos_half) {
+            // As above with the first face as the centre; `whole[v]` does
+            // not normalise (zero weights), and its normal is that face's.
+            Some(whole[v].try_normalize().unwrap_or(n0))
+        } else if ring
+            .iter()
+            .enumerate()
+            .all(|(i, &(n, _))| ring[i..].iter().all(|&(m, _)| n.dot(m) >= cos_crease))
+        {
+            // Every pair of faces within the crease angle (each face with
+            // itself too: a degenerate one has a zero normal): each
+            // corner's sum below would be the whole one, so one normal.
+            whole[v].try_normalize()
+        } else {
+            None
+        };
+        if let Some(n) = one_normal {
+            let id = out.normals.len() as u32;
+            out.normals.push(n.to_array());
+            for &c in around {
+                out.corners[(c / 3) as usize][(c % 3) as usize] = id;
+            }
+            continue;
+        }
+        local.clear();
+        for (&c, &(nf, _)) in around.iter().zip(&ring) {
             let mut sum = Vec3::ZERO;
-            for &d in around {
-                let g = (d / 3) as usize;
-                if nf.dot(fnorm[g]) >= cos_crease {
-                    sum += fnorm[g] * weight[d as usize];
+            for &(m, w) in &ring {
+                if nf.dot(m) >= cos_crease {
+                    sum += w;
                 }
             }
             let n = sum.try_normalize().unwrap_or(nf);
@@ -149,7 +202,14 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
                     id
                 }
             };
-            out.corners[f][(c % 3) as usize] = id;
+            out.corners[(c / 3) as usize][(c % 3) as usize] = id;
+        }
+    }
+    for (t, ids) in faces.iter().zip(out.corners.iter_mut()) {
+        for (&v, id) in t.iter().zip(ids) {
+            if shared[v as usize] {
+                *id = id_of[v as usize];
+            }
         }
     }
     out
@@ -183,6 +243,85 @@ mod tests {
         for i in -100..=100 {
             let x = i as f32 / 100.0;
             assert!((acos_approx(x) - x.acos()).abs() < 1e-4, "{x}");
+        }
+    }
+
+    /// The definition, corner by corner over each vertex's faces in face
+    /// order, with no shortcut.
+    fn by_definition(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
+        let fnorm = face_normals(mesh);
+        let cos_crease = libm::cosf(crease_degrees.to_radians());
+        let w = |f: usize, k: usize| {
+            let p = |k: usize| Vec3::from_array(mesh.positions[mesh.indices[f][k % 3] as usize]);
+            let (to_next, to_prev) = (
+                (p(k + 1) - p(k)).normalize_or_zero(),
+                (p(k) - p(k + 2)).normalize_or_zero(),
+            );
+            acos_approx((-to_prev).dot(to_next).clamp(-1.0, 1.0))
+        };
+        let mut out = CornerNormals {
+            normals: Vec::new(),
+            corners: vec![[0; 3]; mesh.indices.len()],
+        };
+        for v in 0..mesh.positions.len() as u32 {
+            let around: Vec<(usize, usize)> = (0..mesh.indices.len())
+                .flat_map(|f| (0..3).map(move |k| (f, k)))
+                .filter(|&(f, k)| mesh.indices[f][k] == v)
+                .collect();
+            let mut local: Vec<(Vec3, u32)> = Vec::new();
+            for &(f, k) in &around {
+                let mut sum = Vec3::ZERO;
+                for &(g, j) in &around {
+                    if fnorm[f].dot(fnorm[g]) >= cos_crease {
+                        sum += fnorm[g] * w(g, j);
+                    }
+                }
+                let n = sum.try_normalize().unwrap_or(fnorm[f]);
+                out.corners[f][k] = match local.iter().find(|(m, _)| (*m - n).length_squared() < 1e-12) {
+                    Some(&(_, id)) => id,
+                    None => {
+                        out.normals.push(n.to_array());
+                        local.push((n, out.normals.len() as u32 - 1));
+                        out.normals.len() as u32 - 1
+                    }
+                };
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_shortcuts_give_the_definitions_normals_bit_for_bit() {
+        let bunny = format!("{}/../shared/models/bunny.obj", env!("CARGO_MANIFEST_DIR"));
+        let bunny = crate::io::load(crate::ModelFormat::Obj, &std::fs::read(bunny).unwrap()).unwrap();
+        // A bumpy grid: vertices of every kind (shared, creased, degenerate
+        // faces from repeated indices).
+        let mut b = MeshBuilder::default();
+        let n = 12;
+        for i in 0..n {
+            for j in 0..n {
+                let h = ((i * 7 + j * 13) % 5) as f64 * 0.3 * ((i + j) % 3) as f64;
+                b.positions.push([i as f64, j as f64, h]);
+            }
+        }
+        for i in 0..n - 1 {
+            for j in 0..n - 1 {
+                let v = (i * n + j) as u32;
+                b.indices.push([v, v + 1, v + n as u32 + 1]);
+                b.indices.push([v, v + n as u32 + 1, v + n as u32]);
+            }
+        }
+        b.indices.push([0, 0, 1]);
+        let grid = b.finish();
+        for (name, mesh) in [("cube", cube()), ("bunny", bunny), ("grid", grid)] {
+            for crease in [10.0, 30.0, CREASE_DEGREES, 90.0, 180.0] {
+                let (got, want) = (corner_normals(&mesh, crease), by_definition(&mesh, crease));
+                assert_eq!(got.corners, want.corners, "{name}, {crease}°");
+                let bits = |n: &CornerNormals| -> Vec<[u32; 3]> {
+                    n.normals.iter().map(|v| v.map(f32::to_bits)).collect()
+                };
+                assert_eq!(bits(&got), bits(&want), "{name}, {crease}°");
+            }
         }
     }
 
