@@ -48,8 +48,8 @@ pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     }
     let text = decode(bytes)?;
     let mut scan = Scan::new(text.len());
-    scan.run(&text)?;
-    scan.finish()
+    crate::probe::within("obj lines", || scan.run(&text))?;
+    crate::probe::within("obj faces", || scan.finish())
 }
 
 /// The bytes of the text: UTF-8 as it is (BOM removed) or UTF-16 (told by
