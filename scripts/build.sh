@@ -39,7 +39,14 @@ if command -v "$wasm_opt" >/dev/null 2>&1; then
   # The features the plugin is built with (Rust's wasm32 defaults and +simd128,
   # see .cargo/config.toml), all supported by wasmi. No fast-math: output stays
   # byte-identical to the native renderer (tests/wasm.rs).
-  "$wasm_opt" -O4 --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
+  # --one-caller-inline-max-function-size: Binaryen inlines every function
+  # that has one caller, however large, and wasmi then runs (and translates,
+  # 7 fuel a byte, on the first call) a few giant functions. Keeping those of
+  # over 5000 instructions apart: bunny 500² render of a cached model 24.4 →
+  # 23.2 M fuel, first call 38.8 → 37.3 M, 2000² 195.4 → 181.9 M, aa 4
+  # 153.9 → 140.1 M (300: 24.5 M render; 2000–10000 all 23.2 M).
+  "$wasm_opt" -O4 --one-caller-inline-max-function-size=5000 \
+    --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
     --enable-nontrapping-float-to-int --enable-multivalue --enable-reference-types \
     --enable-simd "$wasm" -o typst/maquette.wasm
 else
