@@ -191,7 +191,9 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         }
     };
     let out = match (config.antialias, resolved.luma) {
-        (Antialias::Fxaa, Some(luma)) => fxaa::add(&mut graph, resolved.rgba, luma, setup),
+        (Antialias::Fxaa, Some(luma)) => {
+            fxaa::add(&mut graph, resolved.rgba, luma, resolved.background_luma, setup)
+        },
         _ => resolved.rgba,
     };
     graph.present(out);

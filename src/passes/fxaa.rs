@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use super::raster::Setup;
 use crate::graph::{Format, Graph, PlaneId, Scope};
-use crate::simd::F4;
+use crate::simd::{F4, U4};
 
 /// The perceptual brightness FXAA compares: Rec. 601 weights on sRGB
 /// values, scaled by alpha so edges against a transparent background are
@@ -39,7 +39,15 @@ const EDGE_REL: f32 = 0.125;
 const STEPS: [i32; 10] = [1, 1, 1, 2, 2, 2, 2, 2, 4, 8];
 const SUBPIXEL: f32 = 0.75;
 
-pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) -> PlaneId {
+/// Declare the pass over `input` and its `luma` plane, whose pixels no
+/// sample covers have luma `background` (resolve's background).
+pub fn add(
+    graph: &mut Graph,
+    input: PlaneId,
+    luma: PlaneId,
+    background: f32,
+    setup: Arc<Setup>,
+) -> PlaneId {
     let mut pass = graph.pass("fxaa");
     pass.read_neighbourhood(input).read_neighbourhood(luma);
     let out = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
@@ -63,6 +71,18 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
             t.y as i32,
             (t.y + t.h) as i32,
         );
+        // Where each row of the tile (and the rows above and below it)
+        // differs from the background, over the tile's columns and one more
+        // each side: a pixel whose own and four neighbours' lumas are the
+        // background's has no contrast, so only pixels within a span of the
+        // rows y − 1 ..= y + 1, widened by one, are tested.
+        let mut spans = [NO_SPAN; TILE_W + 2];
+        if !empty_tile {
+            let (cx0, cx1) = ((x0 - 1).max(0), (x1 + 1).min(w));
+            for y in (ty0 - 1).max(0)..(ty1 + 1).min(h) {
+                spans[(y - ty0 + 1) as usize] = img.span_unlike(cx0, cx1, y, background);
+            }
+        }
         for py in ty0..ty1 {
             let o = ((py - y0) * w + x0) as usize * 4;
             let i = (py * w + x0) as usize * 4;
@@ -93,6 +113,14 @@ pub fn add(graph: &mut Graph, input: PlaneId, luma: PlaneId, setup: Arc<Setup>) 
                         dst[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
                     }
                 }
+                continue;
+            }
+            let k = (py - ty0) as usize;
+            let (lo, hi) = spans[k..k + 3]
+                .iter()
+                .fold(NO_SPAN, |(lo, hi), &(l, h)| (lo.min(l), hi.max(h)));
+            let (a, b) = (a.max(lo - 1), b.min(hi + 2));
+            if a >= b {
                 continue;
             }
             // Most pixels are not on an edge: visit the set bits only.
@@ -142,7 +170,54 @@ struct Image<'a> {
 /// The widest tile row FXAA scans at once.
 const TILE_W: usize = crate::graph::TILE as usize;
 
+/// The span (first, last pixel) of a row with no pixel in it.
+const NO_SPAN: (i32, i32) = (i32::MAX, i32::MIN);
+
 impl Image<'_> {
+    /// The first and last pixel of `a..b` in row `y` whose luma is not
+    /// `background` (to the bit), or [`NO_SPAN`]. Four lumas a step from
+    /// each end.
+    fn span_unlike(&self, a: i32, b: i32, y: i32, background: f32) -> (i32, i32) {
+        let row = &self.luma[(y * self.w + a) as usize..(y * self.w + b) as usize];
+        let bg = background.to_bits();
+        let n = row.len();
+        if n < 4 {
+            let unlike = |l: &f32| l.to_bits() != bg;
+            return match (row.iter().position(unlike), row.iter().rposition(unlike)) {
+                (Some(lo), Some(hi)) => (a + lo as i32, a + hi as i32),
+                _ => NO_SPAN,
+            };
+        }
+        let splat = U4::splat(bg);
+        // Bit k of the mask: pixel s + k unlike the background (s ≤ n − 4).
+        let unlike = |s: usize| {
+            <&[f32; 4]>::try_from(&row[s..s + 4])
+                .map_or(0, |q| F4::load(q).bits().eq(splat).not().bitmask())
+        };
+        // Groups from the left, the last one flush with the end.
+        let mut s = 0;
+        let lo = loop {
+            let m = unlike(s);
+            if m != 0 {
+                break s + m.trailing_zeros() as usize;
+            }
+            if s == n - 4 {
+                return NO_SPAN;
+            }
+            s = (s + 4).min(n - 4);
+        };
+        // From the right, down to the group holding `lo` at worst.
+        let mut s = n - 4;
+        let hi = loop {
+            let m = unlike(s);
+            if m != 0 {
+                break s + 31 - m.leading_zeros() as usize;
+            }
+            s = s.saturating_sub(4);
+        };
+        (a + lo as i32, a + hi as i32)
+    }
+
     /// [`is_edge`](Self::is_edge) of any pixel, neighbours clamped to the
     /// frame as [`filter`](Self::filter) clamps them.
     fn is_edge_clamped(&self, x: i32, y: i32) -> bool {
@@ -515,6 +590,89 @@ mod tests {
             }
         }
         assert!(changed > 10, "{changed}");
+    }
+
+    /// The pass's output against the definition, [`Image::filter`] at
+    /// every pixel of the resolved image: the tiles with no geometry, the
+    /// rows and columns outside the background spans and the frame's border
+    /// skip only pixels the filter leaves as they are.
+    #[test]
+    fn the_pass_filters_every_pixel_as_the_filter_does() {
+        use crate::graph::{Buffer, PlaneView};
+        use serde_json::json;
+        let model = |name: &str| {
+            let path = format!("{}/../shared/models/{name}", env!("CARGO_MANIFEST_DIR"));
+            let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+            let format = crate::io::ModelFormat::from_path(name).expect("known extension");
+            crate::io::load(format, &bytes).unwrap_or_else(|e| panic!("{name}: {e}"))
+        };
+        let cases = [
+            ("bunny.obj", json!({"width": 203, "height": 150})),
+            // The model past the frame's border and over many tile borders.
+            ("bunny.obj", json!({"width": 161, "height": 130, "zoom": 2.5})),
+            ("bunny.obj", json!({"width": 150, "height": 131, "background": null})),
+            ("teapot.obj", json!({"width": 190, "height": 67, "background": "#202020"})),
+            ("cube.obj", json!({"width": 129, "height": 129, "mode": "wireframe"})),
+            ("cube.obj", json!({"width": 100, "height": 70, "mode": "solid+wireframe", "background": null})),
+            ("rubi_blender.ply", json!({"width": 140, "height": 140, "opacity": 0.6})),
+        ];
+        for (name, mut options) in cases {
+            options["antialias"] = json!(1);
+            let config = crate::config::Config::from_json(&options.to_string())
+                .unwrap_or_else(|e| panic!("{options}: {e}"));
+            let (mut px, mut luma) = (Vec::new(), Vec::new());
+            let out = crate::render::render_observed(&model(name), &config, &mut |v: &PlaneView| {
+                match (v.desc.name.as_str(), &v.channels[0]) {
+                    ("resolve.rgba", Buffer::Rgba8(b)) => px = b.clone(),
+                    ("resolve.luma", Buffer::F32(b)) => luma = b.clone(),
+                    _ => {}
+                }
+            })
+            .expect("renders")
+            .into_image()
+            .expect("an image");
+            let (w, h) = (out.width as i32, out.height as i32);
+            let img = Image { px: &px, luma: &luma, w, h };
+            let mut edges = 0;
+            for y in 0..h {
+                for x in 0..w {
+                    let want = img.filter(x, y);
+                    edges += (want != img.get(x, y)) as usize;
+                    let i = (y * w + x) as usize * 4;
+                    assert_eq!(out.rgba[i..i + 4], want, "{name} {options}: pixel {x}, {y}");
+                }
+            }
+            assert!(edges > 100, "{name} {options}: {edges} pixels filtered");
+        }
+    }
+
+    #[test]
+    fn a_span_is_the_first_and_last_pixel_unlike_the_background() {
+        let (w, h) = (70, 1);
+        let mut luma = vec![0.25f32; 70];
+        let px = vec![0u8; 70 * 4];
+        let img = |l: &[f32]| -> Vec<(i32, i32)> {
+            let img = Image { px: &px, luma: l, w, h };
+            // Every window of the row, brute force against the lane scan.
+            let mut got = Vec::new();
+            for a in 0..w {
+                for b in a + 1..=w {
+                    let unlike: Vec<i32> = (a..b).filter(|&x| l[x as usize] != 0.25).collect();
+                    let want = match (unlike.first(), unlike.last()) {
+                        (Some(&lo), Some(&hi)) => (lo, hi),
+                        _ => NO_SPAN,
+                    };
+                    assert_eq!(img.span_unlike(a, b, 0, 0.25), want, "{a}..{b}");
+                    got.push(want);
+                }
+            }
+            got
+        };
+        assert!(img(&luma).iter().all(|&s| s == NO_SPAN));
+        for (k, x) in [3usize, 4, 31, 64, 65, 69].into_iter().enumerate() {
+            luma[x] = k as f32;
+            img(&luma);
+        }
     }
 
     #[test]

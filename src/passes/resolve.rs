@@ -66,6 +66,22 @@ pub struct Resolved {
     pub rgba: PlaneId,
     /// `resolve.luma`, when asked for (FXAA reads it).
     pub luma: Option<PlaneId>,
+    /// The luma of the pixels no sample covers (the background's, 0 when
+    /// transparent): FXAA skips the runs of them.
+    pub background_luma: f32,
+}
+
+/// The luma of the background pixel `params` give.
+fn background_luma(params: &ResolveParams) -> f32 {
+    let encoder = srgb_encoder();
+    background(params, |x| {
+        if params.srgb {
+            encoder.encode(x)
+        } else {
+            quantize(x)
+        }
+    })
+    .1
 }
 
 /// The background pixel and its luma.
@@ -150,6 +166,11 @@ pub fn add(
     let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
+    let resolved = Resolved {
+        rgba,
+        luma: luma_plane,
+        background_luma: background_luma(&params),
+    };
     pass.run(move |ctx| {
         let t = ctx.tile;
         let f = t.factor as usize;
@@ -247,10 +268,7 @@ pub fn add(
         }
         Ok(())
     });
-    Resolved {
-        rgba,
-        luma: luma_plane,
-    }
+    resolved
 }
 
 /// The sums of the covered samples' clamped colours, and their count, of
@@ -435,6 +453,11 @@ pub fn add_premultiplied(
     let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
+    let resolved = Resolved {
+        rgba,
+        luma: luma_plane,
+        background_luma: background_luma(&params),
+    };
     pass.run(move |ctx| {
         let t = ctx.tile;
         let f = t.factor as usize;
@@ -478,10 +501,7 @@ pub fn add_premultiplied(
         }
         Ok(())
     });
-    Resolved {
-        rgba,
-        luma: luma_plane,
-    }
+    resolved
 }
 
 /// Fill `row` (whole RGBA8 pixels) with `px`: one pixel written, then the
