@@ -191,9 +191,13 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         }
     };
     let out = match (config.antialias, resolved.luma) {
-        (Antialias::Fxaa, Some(luma)) => {
-            fxaa::add(&mut graph, resolved.rgba, luma, resolved.background_luma, setup)
-        },
+        (Antialias::Fxaa, Some(luma)) => fxaa::add(
+            &mut graph,
+            resolved.rgba,
+            luma,
+            resolved.background_luma,
+            setup,
+        ),
         _ => resolved.rgba,
     };
     graph.present(out);

@@ -75,51 +75,64 @@ pub fn add(
         // differs from the background, over the tile's columns and one more
         // each side: a pixel whose own and four neighbours' lumas are the
         // background's has no contrast, so only pixels within a span of the
-        // rows y − 1 ..= y + 1, widened by one, are tested.
+        // rows y − 1 ..= y + 1, widened by one, are tested. A tile with no
+        // geometry needs the spans of its first and last two rows and the
+        // rows beyond.
         let mut spans = [NO_SPAN; TILE_W + 2];
-        if !empty_tile {
-            let (cx0, cx1) = ((x0 - 1).max(0), (x1 + 1).min(w));
-            for y in (ty0 - 1).max(0)..(ty1 + 1).min(h) {
+        let (cx0, cx1) = ((x0 - 1).max(0), (x1 + 1).min(w));
+        for y in (ty0 - 1).max(0)..(ty1 + 1).min(h) {
+            if !empty_tile || y <= ty0 + 1 || y >= ty1 - 2 {
                 spans[(y - ty0 + 1) as usize] = img.span_unlike(cx0, cx1, y, background);
             }
         }
         for py in ty0..ty1 {
             let o = ((py - y0) * w + x0) as usize * 4;
             let i = (py * w + x0) as usize * 4;
-            dst[o..o + t.w as usize * 4].copy_from_slice(&src[i..i + t.w as usize * 4]);
-            // The frame's border pixels lack a neighbour: tested apart, with
-            // clamped reads, and filtered only on an edge. Filtering all
-            // of them cost 1.4 M of the default bunny's 6.0 M FXAA fuel.
-            let mut border = |px: i32| {
-                if img.is_edge_clamped(px, py) {
-                    let o = ((py - y0) * w + px) as usize * 4;
-                    dst[o..o + 4].copy_from_slice(&img.filter(px, py));
-                }
-            };
-            if py == 0 || py == h - 1 {
-                (x0..x1).for_each(border);
-                continue;
-            }
-            let (a, b) = (x0.max(1), x1.min(w - 1));
-            (x0..a).chain(b.max(a)..x1).for_each(&mut border);
-            if empty_tile && py != ty0 && py != ty1 - 1 && a < b {
+            let row = &mut dst[o..o + t.w as usize * 4];
+            row.copy_from_slice(&src[i..i + t.w as usize * 4]);
+            if empty_tile && py > ty0 && py < ty1 - 1 {
                 // A tile with no geometry is uniform inside: only its
                 // first and last columns can meet an edge. Filtering
                 // all its border pixels cost 4.8 M of the bunny's 9.5 M
                 // FXAA fuel.
-                for px in [a, b - 1] {
-                    if img.is_edge(px, py) {
-                        let o = ((py - y0) * w + px) as usize * 4;
-                        dst[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
+                // (A call for the two tests cost 3.5 M of 37 M at 2000².)
+                let (a, b) = (x0.max(1), x1.min(w - 1));
+                if a != x0 || b != x1 {
+                    img.filter_border(row, x0, (x0..a).chain(b.max(a)..x1), py);
+                }
+                if a < b {
+                    for px in [a, b - 1] {
+                        if img.is_edge(px, py) {
+                            let o = (px - x0) as usize * 4;
+                            row[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
+                        }
                     }
                 }
                 continue;
             }
+            // The pixels that may be on an edge, x0 + lo ..= x0 + hi.
             let k = (py - ty0) as usize;
             let (lo, hi) = spans[k..k + 3]
                 .iter()
                 .fold(NO_SPAN, |(lo, hi), &(l, h)| (lo.min(l), hi.max(h)));
-            let (a, b) = (a.max(lo - 1), b.min(hi + 2));
+            let (lo, hi) = (
+                lo.saturating_sub(1).max(x0),
+                hi.saturating_add(1).min(x1 - 1),
+            );
+            if lo > hi {
+                continue;
+            }
+            // The frame's border pixels lack a neighbour: tested apart, with
+            // clamped reads, and filtered only on an edge. Filtering all
+            // of them cost 1.4 M of the default bunny's 6.0 M FXAA fuel.
+            if py == 0 || py == h - 1 {
+                img.filter_border(row, x0, lo..hi + 1, py);
+                continue;
+            }
+            let (a, b) = (lo.max(1), (hi + 1).min(w - 1));
+            if lo < a || hi >= b {
+                img.filter_border(row, x0, (lo..a).chain(b.max(a)..hi + 1), py);
+            }
             if a >= b {
                 continue;
             }
@@ -130,8 +143,8 @@ pub fn add(
             while edges != 0 {
                 let px = a + edges.trailing_zeros() as i32;
                 edges &= edges - 1;
-                let o = ((py - y0) * w + px) as usize * 4;
-                dst[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
+                let o = (px - x0) as usize * 4;
+                row[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
             }
         }
         Ok(())
@@ -216,6 +229,18 @@ impl Image<'_> {
             s = s.saturating_sub(4);
         };
         (a + lo as i32, a + hi as i32)
+    }
+
+    /// Filter the pixels `xs` of row `y` (`row` its tile part, from `x0`),
+    /// frame border pixels among them, where they are on an edge.
+    #[inline(never)]
+    fn filter_border(&self, row: &mut [u8], x0: i32, xs: impl Iterator<Item = i32>, y: i32) {
+        for x in xs {
+            if self.is_edge_clamped(x, y) {
+                let o = (x - x0) as usize * 4;
+                row[o..o + 4].copy_from_slice(&self.filter(x, y));
+            }
+        }
     }
 
     /// [`is_edge`](Self::is_edge) of any pixel, neighbours clamped to the
@@ -609,30 +634,55 @@ mod tests {
         let cases = [
             ("bunny.obj", json!({"width": 203, "height": 150})),
             // The model past the frame's border and over many tile borders.
-            ("bunny.obj", json!({"width": 161, "height": 130, "zoom": 2.5})),
-            ("bunny.obj", json!({"width": 150, "height": 131, "background": null})),
-            ("teapot.obj", json!({"width": 190, "height": 67, "background": "#202020"})),
-            ("cube.obj", json!({"width": 129, "height": 129, "mode": "wireframe"})),
-            ("cube.obj", json!({"width": 100, "height": 70, "mode": "solid+wireframe", "background": null})),
-            ("rubi_blender.ply", json!({"width": 140, "height": 140, "opacity": 0.6})),
+            (
+                "bunny.obj",
+                json!({"width": 161, "height": 130, "zoom": 2.5}),
+            ),
+            (
+                "bunny.obj",
+                json!({"width": 150, "height": 131, "background": null}),
+            ),
+            (
+                "teapot.obj",
+                json!({"width": 190, "height": 67, "background": "#202020"}),
+            ),
+            (
+                "cube.obj",
+                json!({"width": 129, "height": 129, "mode": "wireframe"}),
+            ),
+            (
+                "cube.obj",
+                json!({"width": 100, "height": 70, "mode": "solid+wireframe", "background": null}),
+            ),
+            (
+                "rubi_blender.ply",
+                json!({"width": 140, "height": 140, "opacity": 0.6}),
+            ),
         ];
         for (name, mut options) in cases {
             options["antialias"] = json!(1);
             let config = crate::config::Config::from_json(&options.to_string())
                 .unwrap_or_else(|e| panic!("{options}: {e}"));
             let (mut px, mut luma) = (Vec::new(), Vec::new());
-            let out = crate::render::render_observed(&model(name), &config, &mut |v: &PlaneView| {
-                match (v.desc.name.as_str(), &v.channels[0]) {
+            let out = crate::render::render_observed(
+                &model(name),
+                &config,
+                &mut |v: &PlaneView| match (v.desc.name.as_str(), &v.channels[0]) {
                     ("resolve.rgba", Buffer::Rgba8(b)) => px = b.clone(),
                     ("resolve.luma", Buffer::F32(b)) => luma = b.clone(),
                     _ => {}
-                }
-            })
+                },
+            )
             .expect("renders")
             .into_image()
             .expect("an image");
             let (w, h) = (out.width as i32, out.height as i32);
-            let img = Image { px: &px, luma: &luma, w, h };
+            let img = Image {
+                px: &px,
+                luma: &luma,
+                w,
+                h,
+            };
             let mut edges = 0;
             for y in 0..h {
                 for x in 0..w {
@@ -652,7 +702,12 @@ mod tests {
         let mut luma = vec![0.25f32; 70];
         let px = vec![0u8; 70 * 4];
         let img = |l: &[f32]| -> Vec<(i32, i32)> {
-            let img = Image { px: &px, luma: l, w, h };
+            let img = Image {
+                px: &px,
+                luma: l,
+                w,
+                h,
+            };
             // Every window of the row, brute force against the lane scan.
             let mut got = Vec::new();
             for a in 0..w {
