@@ -44,9 +44,18 @@ const BUCKETS: usize = 1 << (32 - BUCKET_SHIFT);
 pub struct SrgbEncoder {
     /// `thresholds[k]`: the linear value where the code changes from k to k+1.
     thresholds: [f32; 256],
-    /// The code of each bucket's lower end.
-    first: Box<[u8; BUCKETS]>,
+    /// Per bucket, the code of its lower end in the top byte, and the low
+    /// 16 bits of the next threshold when it lies in the bucket (else
+    /// [`NEVER`]): one table read a value instead of the code's, then the
+    /// threshold's (with resolve's one v128 store of four pixels: bunny
+    /// resolve 500² 3.7 → 3.0 M fuel, 2000² 40.4 → 33.4 M; the scalar
+    /// encode of `antialias` 2 and 4 is an instruction longer: 25.8 → 26.2 M,
+    /// 41.2 → 41.6 M).
+    entries: Box<[u32; BUCKETS]>,
 }
+
+/// The low bits of no value reach it: the bucket holds no threshold.
+const NEVER: u32 = 1 << BUCKET_SHIFT;
 
 impl Default for SrgbEncoder {
     fn default() -> Self {
@@ -78,50 +87,64 @@ impl SrgbEncoder {
             };
             *t = lin as f32;
         }
-        // Negative values and NaNs (`x ≥ threshold` false) stay code 0: the
-        // table starts zeroed. One merge walk over the buckets of the
-        // non-negative finite values and the thresholds (both ascending);
-        // +∞'s bucket (and the signalling NaNs sharing it) gets the last code.
-        let mut first = Box::new([0u8; BUCKETS]);
+        // Negative values and NaNs (`x ≥ threshold` false) stay code 0 with
+        // no threshold. One merge walk over the buckets of the non-negative
+        // finite values and the thresholds (both ascending); +∞'s bucket
+        // (and the signalling NaNs sharing it) gets the last code.
+        // (On the heap directly, not a 256 KiB array on the stack first.)
+        let mut entries: Box<[u32; BUCKETS]> = vec![NEVER; BUCKETS]
+            .into_boxed_slice()
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("the vector has BUCKETS entries"));
         let inf_bucket = (f32::INFINITY.to_bits() >> BUCKET_SHIFT) as usize;
         let mut code = 0usize;
-        for (b, f) in first.iter_mut().enumerate().take(inf_bucket + 1) {
+        for (b, e) in entries.iter_mut().enumerate().take(inf_bucket + 1) {
             let x = f32::from_bits((b as u32) << BUCKET_SHIFT);
             while x >= thresholds[code] {
                 code += 1;
             }
-            *f = code as u8;
+            // The next threshold (bit order is value order for
+            // non-negative floats), if it is in this bucket.
+            let next = thresholds[code].to_bits();
+            let low = if code < 255 && (next >> BUCKET_SHIFT) as usize == b {
+                next & (NEVER - 1)
+            } else {
+                NEVER
+            };
+            *e = (code as u32) << 24 | low;
         }
-        SrgbEncoder { thresholds, first }
+        SrgbEncoder {
+            thresholds,
+            entries,
+        }
     }
 
     /// The number of thresholds ≤ `x`: its 8-bit code. Negative values and
     /// NaN give 0, values ≥ 1 give 255 (their bucket's code, and the NaN
-    /// sentinel after the last threshold keeps it there).
+    /// sentinel stops the compare).
     #[inline]
     pub fn encode(&self, x: f32) -> u8 {
-        let code = self.first[(x.to_bits() >> BUCKET_SHIFT) as usize];
-        code + (x >= self.thresholds[code as usize]) as u8
+        let bits = x.to_bits();
+        let e = self.entries[(bits >> BUCKET_SHIFT) as usize];
+        (e >> 24) as u8 + ((bits & (NEVER - 1)) >= (e & (2 * NEVER - 1))) as u8
     }
 
     /// [`encode`](Self::encode) of four values, each code in the low byte
     /// of its lane: the bucket shift and the threshold compare in lanes, the
-    /// two table reads per lane (wasm has no gather). For resolve's
+    /// table read per lane (wasm has no gather). For resolve's
     /// four-pixel groups; encoding is 2.2 M of the default bunny's 3.8 M
     /// resolve fuel.
     #[inline(always)]
     pub fn encode4(&self, x: F4) -> U4 {
-        let bucket = x.bits().shr(BUCKET_SHIFT).lanes();
-        let code = bucket.map(|b| self.first[b as usize & (BUCKETS - 1)]);
-        let t = code.map(|c| self.thresholds[c as usize]);
-        let code = U4::new(
-            code[0] as u32,
-            code[1] as u32,
-            code[2] as u32,
-            code[3] as u32,
-        );
+        let bits = x.bits();
+        let e = bits
+            .shr(BUCKET_SHIFT)
+            .lanes()
+            .map(|b| self.entries[b as usize & (BUCKETS - 1)]);
+        let e = U4::new(e[0], e[1], e[2], e[3]);
+        let low = bits.and(U4::splat(NEVER - 1));
         // A true compare is all ones, −1: subtracting adds the one.
-        code.sub(x.ge(F4::new(t[0], t[1], t[2], t[3])))
+        e.shr(24).sub(low.ge(e.and(U4::splat(2 * NEVER - 1))))
     }
 }
 

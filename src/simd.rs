@@ -188,6 +188,22 @@ mod imp {
         pub fn sub(self, o: U4) -> U4 {
             U4(u32x4_sub(self.0, o.0))
         }
+        /// Lane-wise unsigned `≥`.
+        #[inline(always)]
+        pub fn ge(self, o: U4) -> U4 {
+            U4(u32x4_ge(self.0, o.0))
+        }
+        /// The lanes as 16 little-endian bytes: one `v128.store` instead of
+        /// four lane extracts and four stores.
+        #[inline(always)]
+        pub fn store_bytes(self, d: &mut [u8; 16]) {
+            // SAFETY: `d` is 16 writable bytes; v128.store has no alignment
+            // requirement (align=1).
+            #[allow(unsafe_code)]
+            unsafe {
+                v128_store(d.as_mut_ptr() as *mut v128, self.0)
+            }
+        }
         #[inline(always)]
         pub fn shl(self, n: u32) -> U4 {
             U4(u32x4_shl(self.0, n))
@@ -400,6 +416,16 @@ mod imp {
         #[inline(always)]
         pub fn sub(self, o: U4) -> U4 {
             U4(zip(self.0, o.0, u32::wrapping_sub))
+        }
+        #[inline(always)]
+        pub fn ge(self, o: U4) -> U4 {
+            U4(zip(self.0, o.0, |a, b| mask(a >= b)))
+        }
+        #[inline(always)]
+        pub fn store_bytes(self, d: &mut [u8; 16]) {
+            for (d, v) in d.chunks_exact_mut(4).zip(self.0) {
+                d.copy_from_slice(&v.to_le_bytes());
+            }
         }
         #[inline(always)]
         pub fn shl(self, n: u32) -> U4 {

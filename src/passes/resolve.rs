@@ -402,9 +402,8 @@ fn opaque_row(
             encoder.encode4(cb),
         );
         let p = covered.select(er.or(eg.shl(8)).or(eb.shl(16)).or(opaque), bg);
-        let bytes = p.lanes();
-        for (d, v) in px[k * 16..k * 16 + 16].chunks_exact_mut(4).zip(bytes) {
-            d.copy_from_slice(&v.to_le_bytes());
+        if let Ok(d) = <&mut [u8; 16]>::try_from(&mut px[k * 16..k * 16 + 16]) {
+            p.store_bytes(d);
         }
         if let Some(l) = lum {
             if let Ok(l) = <&mut [f32; 4]>::try_from(&mut l[s]) {
