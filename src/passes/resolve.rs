@@ -383,16 +383,32 @@ fn opaque_row(
     let none = U4::splat(NONE);
     let opaque = U4::splat(0xff00_0000);
     let bg = U4::splat(u32::from_le_bytes(empty.0));
-    for k in 0..groups {
+    let (mut k, mut outside) = (0, true);
+    while k < groups {
+        // Outside the model, sixteen pixels it misses skipped with one test
+        // (NONE is all ones: so is their ids' AND). Bunny resolve 500²
+        // 3.0 → 2.3 M fuel, 2000² 33.4 → 33.6 M (more of its rows are model).
+        if let (true, Some(ids16)) = (outside, ids.get(k * 4..k * 4 + 16)) {
+            let q = |j: usize| <&[u32; 4]>::try_from(&ids16[j..j + 4]).map(U4::load);
+            if let (Ok(a), Ok(b), Ok(c), Ok(d)) = (q(0), q(4), q(8), q(12)) {
+                if !a.and(b).and(c).and(d).not().any() {
+                    k += 4;
+                    continue;
+                }
+            }
+        }
         let s = k * 4..k * 4 + 4;
+        k += 1;
         let Ok(id) = <&[u32; 4]>::try_from(&ids[s.clone()]) else {
             continue;
         };
         let covered = U4::load(id).eq(none).not();
-        if !covered.any() {
+        outside = !covered.any();
+        if outside {
             continue;
         }
         let lanes = |c: &[f32]| <&[f32; 4]>::try_from(&c[s.clone()]).map(F4::load);
+        let k = k - 1;
         let (Ok(cr), Ok(cg), Ok(cb)) = (lanes(r), lanes(g), lanes(b)) else {
             continue;
         };
