@@ -249,26 +249,58 @@ pub fn add(
                     );
                 }
             };
+            // Four pixels no sample of which is covered are left as the
+            // background with one test: bunny resolve 500² aa 2 24.8 → 17.6 M
+            // fuel, aa 4 41.2 → 27.8 M; 2000² aa 4 446 → 408 M.
             for p0 in (0..in_lanes).step_by(4) {
-                let sums = sum_four(f, ids, [r, g, b], (py * f) * sw + p0 * f, sw);
+                let base = (py * f) * sw + p0 * f;
+                if all_uncovered(ids, base, 4 * f, f, sw) {
+                    continue;
+                }
+                let sums = sum_four(f, ids, [r, g, b], base, sw);
                 for (p, s) in sums.into_iter().enumerate() {
                     finish(p0 + p, s);
                 }
             }
-            for px in in_lanes..w {
-                let base = py * f * sw + px * f;
-                // 2×2 with the factor a constant (the loops unrolled).
-                let sum = if f == 2 {
-                    sum_one(2, ids, [r, g, b], base, sw)
-                } else {
-                    sum_one(f, ids, [r, g, b], base, sw)
-                };
-                finish(px, sum);
+            for p0 in (in_lanes..w).step_by(4) {
+                if p0 + 4 <= w && all_uncovered(ids, py * f * sw + p0 * f, 4 * f, f, sw) {
+                    continue;
+                }
+                for px in p0..(p0 + 4).min(w) {
+                    let base = py * f * sw + px * f;
+                    // 2×2 with the factor a constant (the loops unrolled).
+                    let sum = if f == 2 {
+                        sum_one(2, ids, [r, g, b], base, sw)
+                    } else {
+                        sum_one(f, ids, [r, g, b], base, sw)
+                    };
+                    finish(px, sum);
+                }
             }
         }
         Ok(())
     });
     resolved
+}
+
+/// Whether none of the `rows` × `n` samples from `at` (rows `stride`
+/// apart, `n` a multiple of 4) is covered: the AND of their ids is NONE
+/// (all ones), four lanes at a time.
+#[inline(always)]
+fn all_uncovered(ids: &[u32], at: usize, n: usize, rows: usize, stride: usize) -> bool {
+    let mut all = U4::splat(NONE);
+    for sy in 0..rows {
+        let a = at + sy * stride;
+        let Some(row) = ids.get(a..a + n) else {
+            return false;
+        };
+        for q in row.chunks_exact(4) {
+            if let Ok(q) = <&[u32; 4]>::try_from(q) {
+                all = all.and(U4::load(q));
+            }
+        }
+    }
+    !all.not().any()
 }
 
 /// The sums of the covered samples' clamped colours, and their count, of
