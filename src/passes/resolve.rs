@@ -66,6 +66,22 @@ pub struct Resolved {
     pub rgba: PlaneId,
     /// `resolve.luma`, when asked for (FXAA reads it).
     pub luma: Option<PlaneId>,
+    /// The luma of the pixels no sample covers (the background's, 0 when
+    /// transparent): FXAA skips the runs of them.
+    pub background_luma: f32,
+}
+
+/// The luma of the background pixel `params` give.
+fn background_luma(params: &ResolveParams) -> f32 {
+    let encoder = srgb_encoder();
+    background(params, |x| {
+        if params.srgb {
+            encoder.encode(x)
+        } else {
+            quantize(x)
+        }
+    })
+    .1
 }
 
 /// The background pixel and its luma.
@@ -150,6 +166,11 @@ pub fn add(
     let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
+    let resolved = Resolved {
+        rgba,
+        luma: luma_plane,
+        background_luma: background_luma(&params),
+    };
     pass.run(move |ctx| {
         let t = ctx.tile;
         let f = t.factor as usize;
@@ -228,29 +249,58 @@ pub fn add(
                     );
                 }
             };
+            // Four pixels no sample of which is covered are left as the
+            // background with one test: bunny resolve 500² aa 2 24.8 → 17.6 M
+            // fuel, aa 4 41.2 → 27.8 M; 2000² aa 4 446 → 408 M.
             for p0 in (0..in_lanes).step_by(4) {
-                let sums = sum_four(f, ids, [r, g, b], (py * f) * sw + p0 * f, sw);
+                let base = (py * f) * sw + p0 * f;
+                if all_uncovered(ids, base, 4 * f, f, sw) {
+                    continue;
+                }
+                let sums = sum_four(f, ids, [r, g, b], base, sw);
                 for (p, s) in sums.into_iter().enumerate() {
                     finish(p0 + p, s);
                 }
             }
-            for px in in_lanes..w {
-                let base = py * f * sw + px * f;
-                // 2×2 with the factor a constant (the loops unrolled).
-                let sum = if f == 2 {
-                    sum_one(2, ids, [r, g, b], base, sw)
-                } else {
-                    sum_one(f, ids, [r, g, b], base, sw)
-                };
-                finish(px, sum);
+            for p0 in (in_lanes..w).step_by(4) {
+                if p0 + 4 <= w && all_uncovered(ids, py * f * sw + p0 * f, 4 * f, f, sw) {
+                    continue;
+                }
+                for px in p0..(p0 + 4).min(w) {
+                    let base = py * f * sw + px * f;
+                    // 2×2 with the factor a constant (the loops unrolled).
+                    let sum = if f == 2 {
+                        sum_one(2, ids, [r, g, b], base, sw)
+                    } else {
+                        sum_one(f, ids, [r, g, b], base, sw)
+                    };
+                    finish(px, sum);
+                }
             }
         }
         Ok(())
     });
-    Resolved {
-        rgba,
-        luma: luma_plane,
+    resolved
+}
+
+/// Whether none of the `rows` × `n` samples from `at` (rows `stride`
+/// apart, `n` a multiple of 4) is covered: the AND of their ids is NONE
+/// (all ones), four lanes at a time.
+#[inline(always)]
+fn all_uncovered(ids: &[u32], at: usize, n: usize, rows: usize, stride: usize) -> bool {
+    let mut all = U4::splat(NONE);
+    for sy in 0..rows {
+        let a = at + sy * stride;
+        let Some(row) = ids.get(a..a + n) else {
+            return false;
+        };
+        for q in row.chunks_exact(4) {
+            if let Ok(q) = <&[u32; 4]>::try_from(q) {
+                all = all.and(U4::load(q));
+            }
+        }
     }
+    !all.not().any()
 }
 
 /// The sums of the covered samples' clamped colours, and their count, of
@@ -365,16 +415,32 @@ fn opaque_row(
     let none = U4::splat(NONE);
     let opaque = U4::splat(0xff00_0000);
     let bg = U4::splat(u32::from_le_bytes(empty.0));
-    for k in 0..groups {
+    let (mut k, mut outside) = (0, true);
+    while k < groups {
+        // Outside the model, sixteen pixels it misses skipped with one test
+        // (NONE is all ones: so is their ids' AND). Bunny resolve 500²
+        // 3.0 → 2.3 M fuel, 2000² 33.4 → 33.6 M (more of its rows are model).
+        if let (true, Some(ids16)) = (outside, ids.get(k * 4..k * 4 + 16)) {
+            let q = |j: usize| <&[u32; 4]>::try_from(&ids16[j..j + 4]).map(U4::load);
+            if let (Ok(a), Ok(b), Ok(c), Ok(d)) = (q(0), q(4), q(8), q(12)) {
+                if !a.and(b).and(c).and(d).not().any() {
+                    k += 4;
+                    continue;
+                }
+            }
+        }
         let s = k * 4..k * 4 + 4;
+        k += 1;
         let Ok(id) = <&[u32; 4]>::try_from(&ids[s.clone()]) else {
             continue;
         };
         let covered = U4::load(id).eq(none).not();
-        if !covered.any() {
+        outside = !covered.any();
+        if outside {
             continue;
         }
         let lanes = |c: &[f32]| <&[f32; 4]>::try_from(&c[s.clone()]).map(F4::load);
+        let k = k - 1;
         let (Ok(cr), Ok(cg), Ok(cb)) = (lanes(r), lanes(g), lanes(b)) else {
             continue;
         };
@@ -384,9 +450,8 @@ fn opaque_row(
             encoder.encode4(cb),
         );
         let p = covered.select(er.or(eg.shl(8)).or(eb.shl(16)).or(opaque), bg);
-        let bytes = p.lanes();
-        for (d, v) in px[k * 16..k * 16 + 16].chunks_exact_mut(4).zip(bytes) {
-            d.copy_from_slice(&v.to_le_bytes());
+        if let Ok(d) = <&mut [u8; 16]>::try_from(&mut px[k * 16..k * 16 + 16]) {
+            p.store_bytes(d);
         }
         if let Some(l) = lum {
             if let Ok(l) = <&mut [f32; 4]>::try_from(&mut l[s]) {
@@ -435,6 +500,11 @@ pub fn add_premultiplied(
     let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
+    let resolved = Resolved {
+        rgba,
+        luma: luma_plane,
+        background_luma: background_luma(&params),
+    };
     pass.run(move |ctx| {
         let t = ctx.tile;
         let f = t.factor as usize;
@@ -478,10 +548,7 @@ pub fn add_premultiplied(
         }
         Ok(())
     });
-    Resolved {
-        rgba,
-        luma: luma_plane,
-    }
+    resolved
 }
 
 /// Fill `row` (whole RGBA8 pixels) with `px`: one pixel written, then the
