@@ -42,7 +42,9 @@ const BUCKETS: usize = 1 << (32 - BUCKET_SHIFT);
 /// 5.6 M fuel (wasm); indexing by the bits instead of `x · 65536` clamped
 /// (no multiply, convert or clamp) took 12 wasm instructions per channel to 8.
 pub struct SrgbEncoder {
-    /// `thresholds[k]`: the linear value where the code changes from k to k+1.
+    /// `thresholds[k]`: the linear value where the code changes from k to
+    /// k+1 (what `entries` is built from; the tests check it against them).
+    #[cfg_attr(not(test), allow(dead_code))]
     thresholds: [f32; 256],
     /// Per bucket, the code of its lower end in the top byte, and the low
     /// 16 bits of the next threshold when it lies in the bucket (else

@@ -562,8 +562,14 @@ pub(super) fn first_call_fuel(
     let lazy = WasmPlugin::load(probe)?.call("render", &args)?;
     let eager = WasmPlugin::load_eager(probe)?.call("render", &args)?;
     let mut spans = eager.spans.clone();
-    spans.push(("translation".to_string(), lazy.fuel.saturating_sub(eager.fuel)));
-    spans.push(("other".to_string(), eager.fuel.saturating_sub(eager.spanned)));
+    spans.push((
+        "translation".to_string(),
+        lazy.fuel.saturating_sub(eager.fuel),
+    ));
+    spans.push((
+        "other".to_string(),
+        eager.fuel.saturating_sub(eager.spanned),
+    ));
     spans.push(("total".to_string(), lazy.fuel));
     lazy.into_result()?;
     eager.into_result()?;

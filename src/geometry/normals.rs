@@ -68,7 +68,11 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
     // weighted face normals over all its faces, added in face order.
     let mut weight = vec![0f32; faces.len() * 3];
     let mut whole = vec![Vec3::ZERO; nv];
-    for ((t, w), &n) in faces.iter().zip(weight.chunks_exact_mut(3)).zip(fnorm.iter()) {
+    for ((t, w), &n) in faces
+        .iter()
+        .zip(weight.chunks_exact_mut(3))
+        .zip(fnorm.iter())
+    {
         let [a, b, c] = t.map(|i| Vec3::from_array(mesh.positions[i as usize]));
         let (ab, bc, ca) = (
             (b - a).normalize_or_zero(),
@@ -277,7 +281,10 @@ mod tests {
                     }
                 }
                 let n = sum.try_normalize().unwrap_or(fnorm[f]);
-                out.corners[f][k] = match local.iter().find(|(m, _)| (*m - n).length_squared() < 1e-12) {
+                out.corners[f][k] = match local
+                    .iter()
+                    .find(|(m, _)| (*m - n).length_squared() < 1e-12)
+                {
                     Some(&(_, id)) => id,
                     None => {
                         out.normals.push(n.to_array());
@@ -293,7 +300,8 @@ mod tests {
     #[test]
     fn the_shortcuts_give_the_definitions_normals_bit_for_bit() {
         let bunny = format!("{}/../shared/models/bunny.obj", env!("CARGO_MANIFEST_DIR"));
-        let bunny = crate::io::load(crate::ModelFormat::Obj, &std::fs::read(bunny).unwrap()).unwrap();
+        let bunny =
+            crate::io::load(crate::ModelFormat::Obj, &std::fs::read(bunny).unwrap()).unwrap();
         // A bumpy grid: vertices of every kind (shared, creased, degenerate
         // faces from repeated indices).
         let mut b = MeshBuilder::default();
