@@ -76,7 +76,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
             width: config.wireframe.width,
         }
     });
-    let setup = Arc::new(raster::Setup::layered(
+    let setup = Arc::new(crate::probe::within("setup", || raster::Setup::layered(
         mesh,
         camera.view_proj_f32(),
         frame,
@@ -94,7 +94,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
             front_alpha: xray.then_some(config.xray_opacity),
             bin_margin: wire.map_or(0.0, |l| wireframe::reach(l.width, frame.factor)),
         },
-    ));
+    )));
     let resolve_params = resolve::ResolveParams {
         background: config.background.map(|c| space.color(c)),
         opacity: config.opacity,
@@ -109,7 +109,7 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         let lines = wireframe::add(&mut graph, setup.clone(), None, line);
         resolve::add_premultiplied(&mut graph, lines, setup.clone(), resolve_params, fxaa)
     } else {
-        let surface = Arc::new(Surface::new(mesh, config)?);
+        let surface = Arc::new(crate::probe::within("surface", || Surface::new(mesh, config))?);
         let params = Lighting::new(config, &camera, mesh);
         let vis = raster::add(&mut graph, setup.clone());
         let mut color = shade::add(
