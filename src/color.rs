@@ -69,7 +69,7 @@ impl Default for SrgbEncoder {
 /// 4096-bucket walk were redone for every render).
 pub fn srgb_encoder() -> &'static SrgbEncoder {
     static ENCODER: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
-    ENCODER.get_or_init(SrgbEncoder::new)
+    ENCODER.get_or_init(|| crate::probe::within("srgb tables", SrgbEncoder::new))
 }
 
 impl SrgbEncoder {
