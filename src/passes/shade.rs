@@ -699,11 +699,23 @@ fn shade_lanes_run<
 }
 
 /// Where the run of samples starting at `x` that show the same
-/// sub-triangle ends (exclusive), in one row of the id plane.
+/// sub-triangle ends (exclusive), in one row of the id plane. Four ids a
+/// test in lanes, the rest one at a time (all one at a time: bunny `shade`
+/// 500² 9.4 M fuel against 9.2, aa 4 80.4 against 75.2, 2000² 82.5
+/// against 79.4; the long runs are the background inside tiles the model
+/// touches).
 #[inline(always)]
 fn run_end(row: &[u32], x: usize) -> usize {
     let id = row[x];
+    let want = U4::splat(id);
     let mut end = x + 1;
+    while let Some(Ok(four)) = row.get(end..end + 4).map(<&[u32; 4]>::try_from) {
+        let same = U4::load(four).eq(want).bitmask();
+        if same != 0b1111 {
+            return end + same.trailing_ones() as usize;
+        }
+        end += 4;
+    }
     while end < row.len() && row[end] == id {
         end += 1;
     }
