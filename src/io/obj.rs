@@ -42,6 +42,28 @@ use crate::{bail, Result};
 /// No normal on a corner.
 const NONE: u32 = u32::MAX;
 
+/// What a [`LineReader`] returns when the line is wrong: the error is in
+/// `Scan::error`.
+const FAILED: usize = usize::MAX;
+
+/// The reader of a line kind: given the text, where the line starts, its
+/// first byte that is not a blank, its number and the lines continued so
+/// far, it reads the line and says where the next one starts (or
+/// [`FAILED`]). Called through [`LINE_READERS`], so neither LLVM nor
+/// wasm-opt inlines any of them into the line loop.
+type LineReader = fn(&mut Scan, &[u8], usize, usize, usize, &mut Joined) -> usize;
+
+/// The reader of a line by its first byte that is not a blank.
+static LINE_READERS: [LineReader; 256] = {
+    let mut t: [LineReader; 256] = [Scan::other_line; 256];
+    t[b'v' as usize] = Scan::v_line;
+    t[b'f' as usize] = Scan::f_line;
+    t[b'#' as usize] = Scan::comment_line;
+    t[b'\n' as usize] = Scan::empty_line;
+    t[b'\r' as usize] = Scan::empty_line;
+    t
+};
+
 pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     if bytes.is_empty() {
         bail!("OBJ: byte 0: the file is empty");
@@ -167,6 +189,8 @@ struct Scan {
     bad_position: Option<(usize, String)>,
     bad_normal_number: Option<(usize, String)>,
     last_line: usize,
+    /// Why the line a [`LineReader`] returned [`FAILED`] for is wrong.
+    error: Option<crate::Error>,
 }
 
 impl Scan {
@@ -195,6 +219,7 @@ impl Scan {
             bad_position: None,
             bad_normal_number: None,
             last_line: 0,
+            error: None,
         }
     }
 
@@ -203,25 +228,139 @@ impl Scan {
     #[inline(never)]
     fn run(&mut self, text: &[u8]) -> Result<()> {
         // Lines as `split('\n')` gives them: a last one after the last `\n`.
-        // The loop body is a dispatch and calls: with the general reader
-        // inlined here, wasmi charged every empty line 286 fuel, now 60
-        // (the bunny's lines 9.5 → 8.0 M with the line kinds out of line too).
+        // The loop body is a table look-up and one indirect call: wasm-opt
+        // inlines a function called from one place whatever its size, and
+        // wasmi charges a loop iteration for every instruction of its body
+        // outside nested `if`s and loops, so with the line kinds called
+        // directly every line paid for all of them (an empty line 285 fuel).
         let mut at = 0;
         let mut line_no = 0;
         let mut joined = Joined::default();
         while at <= text.len() {
             line_no += 1;
-            if joined.text.is_empty() {
-                if let Some(next) = self.fast_line(text, at, line_no)? {
-                    at = next;
-                    continue;
-                }
+            let next = if joined.text.is_empty() {
+                let i = skip_blanks(text, at);
+                let read = match text.get(i) {
+                    Some(&c) => LINE_READERS[c as usize],
+                    None => Scan::empty_line,
+                };
+                read(self, text, at, i, line_no, &mut joined)
+            } else {
+                Scan::other_line(self, text, at, at, line_no, &mut joined)
+            };
+            if next == FAILED {
+                return Err(self.failed());
             }
-            at = self.general_line(text, at, line_no, &mut joined)?;
+            at = next;
         }
         // A `\` on the last line continues nothing: that line is dropped.
         self.last_line = line_no;
         Ok(())
+    }
+
+    /// The error a line reader returned [`FAILED`] for.
+    #[inline(never)]
+    fn failed(&mut self) -> crate::Error {
+        self.error
+            .take()
+            .unwrap_or_else(|| crate::Error::new("OBJ: a line failed without a message"))
+    }
+
+    /// Any line through the general reader ([`LineReader`]).
+    fn other_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        _i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        match self.general_line(text, at, line_no, joined) {
+            Ok(next) => next,
+            Err(e) => {
+                self.error = Some(e);
+                FAILED
+            }
+        }
+    }
+
+    /// A line whose first word starts with `v`: `v x y z` and `vn x y z`
+    /// read straight from the bytes, anything else by the general reader.
+    fn v_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        let fast = match text.get(i + 1) {
+            Some(b' ' | b'\t') => self.fast_vertex(text, i + 2),
+            Some(b'n') => self.fast_normal(text, i + 2),
+            _ => None,
+        };
+        match fast {
+            Some(next) => next,
+            None => self.other_line(text, at, i, line_no, joined),
+        }
+    }
+
+    /// A line whose first word starts with `f`: plain faces read straight
+    /// from the bytes, anything else by the general reader.
+    fn f_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        let fast = match text.get(i + 1) {
+            Some(b' ' | b'\t') => match self.plain_face(text, i + 2, line_no) {
+                Ok(Some(next)) => Ok(Some(next)),
+                Ok(None) => self.fast_face(text, i + 2, line_no),
+                Err(e) => Err(e),
+            },
+            _ => Ok(None),
+        };
+        match fast {
+            Ok(Some(next)) => next,
+            Ok(None) => self.other_line(text, at, i, line_no, joined),
+            Err(e) => {
+                self.error = Some(e);
+                FAILED
+            }
+        }
+    }
+
+    /// A comment line, unless a `\` continues it.
+    fn comment_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        match comment(text, i) {
+            Some(next) => next,
+            None => self.other_line(text, at, i, line_no, joined),
+        }
+    }
+
+    /// A line of blanks (or one that only looks so: a lone `\r`).
+    fn empty_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        match line_break(text, i) {
+            Some(next) => next,
+            None => self.other_line(text, at, i, line_no, joined),
+        }
     }
 
     /// A line through the general reader, joined with the next ones while it
@@ -256,26 +395,6 @@ impl Scan {
             joined.text.clear();
         }
         Ok(end + 1)
-    }
-
-    /// The common lines read straight from the bytes: `v x y z`, `vn x y z`,
-    /// `f` with plain references, comments and empty lines. `Ok(None)` leaves
-    /// the line to the general reader [`Scan::line`] (nothing of it is
-    /// recorded before it is known to be plain): other keywords, a `\`, a
-    /// comment after values, anything wrong. `Some`: where the next line starts.
-    #[inline(always)]
-    fn fast_line(&mut self, s: &[u8], at: usize, line_no: usize) -> Result<Option<usize>> {
-        let i = skip_blanks(s, at);
-        Ok(match (s.get(i), s.get(i + 1)) {
-            (Some(b'v'), Some(b' ' | b'\t')) => self.fast_vertex(s, i + 2),
-            (Some(b'f'), Some(b' ' | b'\t')) => match self.plain_face(s, i + 2, line_no)? {
-                Some(next) => Some(next),
-                None => self.fast_face(s, i + 2, line_no)?,
-            },
-            (Some(b'v'), Some(b'n')) => self.fast_normal(s, i + 2),
-            (Some(b'#'), _) => comment(s, i),
-            _ => line_break(s, i),
-        })
     }
 
     #[inline(never)]
