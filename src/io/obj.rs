@@ -64,6 +64,15 @@ static LINE_READERS: [LineReader; 256] = {
     t
 };
 
+/// The readers a fast reader leaves a line to, by its first byte: through
+/// a table indexed by a byte read at run time, so that wasm-opt cannot
+/// inline them into the fast reader.
+static SLOW_READERS: [LineReader; 256] = {
+    let mut t: [LineReader; 256] = [Scan::other_line; 256];
+    t[b'f' as usize] = Scan::slow_face_line;
+    t
+};
+
 pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     if bytes.is_empty() {
         bail!("OBJ: byte 0: the file is empty");
@@ -191,6 +200,10 @@ struct Scan {
     last_line: usize,
     /// Why the line a [`LineReader`] returned [`FAILED`] for is wrong.
     error: Option<crate::Error>,
+    /// The last face's group and material are resolved and end `tags`,
+    /// and no `g`, `o` or `usemtl` line came since: the next face's are
+    /// the same.
+    tagged: bool,
 }
 
 impl Scan {
@@ -220,6 +233,7 @@ impl Scan {
             bad_normal_number: None,
             last_line: 0,
             error: None,
+            tagged: false,
         }
     }
 
@@ -305,8 +319,10 @@ impl Scan {
         }
     }
 
-    /// A line whose first word starts with `f`: plain faces read straight
-    /// from the bytes, anything else by the general reader.
+    /// A line whose first word starts with `f`: faces of plain position
+    /// indices read straight from the bytes ([`Scan::plain_face`]), any
+    /// other through [`SLOW_READERS`] (where wasm-opt cannot inline
+    /// [`Scan::fast_face`], whose code wasmi would charge every `f` line).
     fn f_line(
         &mut self,
         text: &[u8],
@@ -315,12 +331,31 @@ impl Scan {
         line_no: usize,
         joined: &mut Joined,
     ) -> usize {
+        if let Some(b' ' | b'\t') = text.get(i + 1) {
+            match self.plain_face(text, i + 2, line_no) {
+                0 => {}
+                next => return next,
+            }
+        }
+        let slow = match text.get(i) {
+            Some(&c) => SLOW_READERS[c as usize],
+            None => Scan::other_line,
+        };
+        slow(self, text, at, i, line_no, joined)
+    }
+
+    /// An `f` line that is not plain position indices: [`Scan::fast_face`],
+    /// else the general reader.
+    fn slow_face_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
         let fast = match text.get(i + 1) {
-            Some(b' ' | b'\t') => match self.plain_face(text, i + 2, line_no) {
-                Ok(Some(next)) => Ok(Some(next)),
-                Ok(None) => self.fast_face(text, i + 2, line_no),
-                Err(e) => Err(e),
-            },
+            Some(b' ' | b'\t') => self.fast_face(text, i + 2, line_no),
             _ => Ok(None),
         };
         match fast {
@@ -399,8 +434,16 @@ impl Scan {
 
     #[inline(never)]
     fn fast_vertex(&mut self, s: &[u8], i: usize) -> Option<usize> {
-        let (p, next) = fast_values(s, i)?;
-        self.positions.push(p);
+        // Read in place: no copy of the three values.
+        self.positions.push([0.0; 3]);
+        let next = match self.positions.last_mut() {
+            Some(p) => fast_values(s, i, p),
+            None => 0,
+        };
+        if next == 0 {
+            self.positions.pop();
+            return None;
+        }
         if let Some(colors) = &mut self.colors {
             colors.push([1.0; 3]);
         }
@@ -412,48 +455,88 @@ impl Scan {
         if !matches!(s.get(i), Some(b' ' | b'\t')) {
             return None;
         }
-        let (n, next) = fast_values(s, i + 1)?;
-        self.normals.push(n);
-        Some(next)
+        let mut n = [0.0; 3];
+        match fast_values(s, i + 1, &mut n) {
+            0 => None,
+            next => {
+                self.normals.push(n);
+                Some(next)
+            }
+        }
     }
 
     /// An `f` line of position indices only (`f 1 2 3`), already read and
-    /// distinct: [`Scan::fast_face`] without its `/` cases, whose code in
-    /// the loop body wasmi charges every corner for (4968 `f 1 2 3` lines:
-    /// 5.3 → 3.3 M fuel; bunny parse 9.5 → 7.4 M).
-    #[inline(never)]
-    fn plain_face(&mut self, s: &[u8], mut i: usize, line_no: usize) -> Result<Option<usize>> {
+    /// distinct, from `i` (after the blank that follows `f`): where the next
+    /// line starts, 0 to leave the line to [`Scan::fast_face`] (nothing
+    /// recorded), or [`FAILED`]. [`Scan::fast_face`] without its `/` and
+    /// relative cases, whose code in the loop body wasmi charges every
+    /// corner for (4968 `f 1 2 3` lines: 5.3 → 3.3 M fuel; bunny parse 9.5 →
+    /// 7.4 M). The byte after a corner's digits is the blank before the next
+    /// or the line break, so no blank skipping or line-break test runs
+    /// between corners in the common case (`f 1 2 3` lines: 542 → 473 fuel
+    /// each), and the digits are read eight bytes at a time (473 → 415,
+    /// `f 1111 2222 3333` 580 → 414, with [`Scan::tag_face`] out of line).
+    fn plain_face(&mut self, s: &[u8], mut i: usize, line_no: usize) -> usize {
         let start = self.corners.len();
         let count = self.positions.len() as u64;
         let next = loop {
-            i = skip_blanks(s, i);
-            if let Some(next) = line_break(s, i) {
-                break Some(next);
-            }
-            let Some((v, j)) = fast_int(s, i) else {
+            // A corner's digits eight bytes at a time (as in [`digits`]):
+            // the eight bytes from `i`, or the line is left to `fast_face`
+            // (only the text's last line can be that short).
+            let Some(w) = s.get(i..i + 8) else {
                 break None;
             };
-            i = j;
-            if !matches!(s.get(i), None | Some(b' ' | b'\t' | b'\r' | b'\n')) {
+            let mut word = [0u8; 8];
+            word.copy_from_slice(w);
+            let raw = u64::from_le_bytes(word);
+            let d = raw ^ 0x3030_3030_3030_3030;
+            let other = ((d & 0x7F7F_7F7F_7F7F_7F7F).wrapping_add(0x7676_7676_7676_7676) | d)
+                & 0x8080_8080_8080_8080;
+            let n = other.trailing_zeros() / 8;
+            if n.wrapping_sub(1) >= 7 {
+                // No digit (more blanks, the line's end, not plain) or 8 or
+                // more of them (left to `fast_face`).
+                match s[i] {
+                    b' ' | b'\t' if n == 0 => {
+                        i = skip_blanks(s, i);
+                        continue;
+                    }
+                    _ if n == 0 => break line_break(s, i),
+                    _ => break None,
+                }
+            }
+            // The n digits at the top, the first most significant.
+            let v = d << (8 * (8 - n));
+            let v = ((v & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561)) >> 8;
+            let v = ((v & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601)) >> 16;
+            let x = ((v & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001)) >> 32;
+            // 1-based, of a position read already.
+            if x == 0 || x > count {
                 break None;
             }
-            match index(v, count as usize) {
-                Ok(v) if v < count => self.corners.push(v as u32),
-                _ => break None,
+            self.corners.push((x - 1) as u32);
+            i += n as usize;
+            match (raw >> (8 * n)) as u8 {
+                b' ' | b'\t' => i += 1,
+                b'\n' => break Some(i + 1),
+                _ => break line_break(s, i),
             }
         };
         let c = &self.corners[start..];
         let plain = c.len() >= 3 && c[0] != c[c.len() - 1] && c.windows(2).all(|w| w[0] != w[1]);
         let Some(next) = next.filter(|_| plain) else {
             self.corners.truncate(start);
-            return Ok(None);
+            return 0;
         };
         let n = c.len();
         if !self.corner_normals.is_empty() {
             self.corner_normals.resize(start + n, NONE);
         }
-        self.commit_face(n, line_no)?;
-        Ok(Some(next))
+        if let Err(e) = self.commit_face(n, line_no) {
+            self.error = Some(e);
+            return FAILED;
+        }
+        next
     }
 
     /// An `f` line of plain `v`, `v/vt`, `v//vn` or `v/vt/vn` references to
@@ -540,10 +623,12 @@ impl Scan {
             b"vn" => self.normal(words, line_no),
             b"f" | b"fo" => self.face(words, line_no),
             b"g" | b"o" => {
+                self.tagged = false;
                 self.groups.set(name(line, words.i));
                 Ok(())
             }
             b"usemtl" => {
+                self.tagged = false;
                 self.materials.set(name(line, words.i));
                 Ok(())
             }
@@ -648,6 +733,18 @@ impl Scan {
     fn commit_face(&mut self, n: usize, line_no: usize) -> Result<()> {
         self.refs += n;
         self.arities.push(n as u32);
+        if self.tagged {
+            return Ok(());
+        }
+        self.tag_face(line_no)
+    }
+
+    /// The group and material of the face just counted, the first one
+    /// after a `g`, `o` or `usemtl` line (or the first face): out of line,
+    /// as a face of the same run costs only a flag test (bunny obj lines
+    /// 4.90 → 4.16 M fuel with the eight-byte corners of `plain_face`).
+    #[inline(never)]
+    fn tag_face(&mut self, line_no: usize) -> Result<()> {
         let g = match self.groups.id {
             Some(id) => id,
             None => self.groups.resolve("default", "groups", line_no)?,
@@ -659,6 +756,7 @@ impl Scan {
         if self.tags.last().map(|t| (t.1, t.2)) != Some((g, m)) {
             self.tags.push((self.arities.len() - 1, g, m));
         }
+        self.tagged = true;
         Ok(())
     }
 
@@ -1065,36 +1163,52 @@ fn line_break(s: &[u8], i: usize) -> Option<usize> {
     }
 }
 
-/// Exactly three numbers from `i` to the end of the line, and where the
-/// next line starts.
-#[inline]
-fn fast_values(s: &[u8], mut i: usize) -> Option<([f64; 3], usize)> {
-    let mut p = [0.0; 3];
-    for c in &mut p {
-        i = skip_blanks(s, i);
-        let (x, j) = word_number(s, i)?;
-        *c = x;
-        i = j;
-    }
-    Some((p, line_break(s, skip_blanks(s, i))?))
-}
-
-/// The number in the word at `i` and the index after it; `None` when there
-/// is no word, it is not a number or it may be more (a comment, a `\`).
-#[inline]
-fn word_number(s: &[u8], i: usize) -> Option<(f64, usize)> {
-    let (x, j) = scan_number(s, i);
-    let delimited = match s.get(j) {
-        None => true,
-        Some(&c) => c.is_ascii_whitespace(),
+/// Exactly three numbers from `i` to the end of the line, stored in `p`,
+/// and where the next line starts; 0 when the line is anything else.
+#[inline(never)]
+fn fast_values(s: &[u8], i: usize, p: &mut [f64; 3]) -> usize {
+    // Three copies of `value` (not a loop): each calls `slow_word` from its
+    // own place, so wasm-opt does not inline it (into a loop body, where
+    // wasmi charges every number for it: `v 0 0 0` lines 582 → 780 fuel
+    // each as a loop, 518 so).
+    let Some(i) = value(s, i, &mut p[0]) else {
+        return 0;
     };
-    if let (Some(x), true) = (x, delimited) {
-        return Some((x, j));
-    }
-    slow_word(s, i, j)
+    let Some(i) = value(s, i, &mut p[1]) else {
+        return 0;
+    };
+    let Some(i) = value(s, i, &mut p[2]) else {
+        return 0;
+    };
+    line_break(s, skip_blanks(s, i)).unwrap_or(0)
 }
 
-/// [`word_number`] for a word that is not a plain fast-path number.
+/// The number in the word at `i` (after blanks), in `out`, and the index
+/// after it, or after the one blank that follows it; `None` when there is
+/// no word, it is not a number or it may be more (a comment, a `\\`).
+///
+/// A number that ends at a blank or a `\n` is taken straight from
+/// [`scan_number`] (and a single blank skipped without a loop); anything
+/// else through [`slow_word`] (bunny obj lines 4.16 → 4.00 M fuel, `v 0 0 0`
+/// lines 582 → 518 each).
+#[inline(always)]
+fn value(s: &[u8], mut i: usize, out: &mut f64) -> Option<usize> {
+    if let Some(b' ' | b'\t') = s.get(i) {
+        i = skip_blanks(s, i);
+    }
+    let (x, j) = scan_number(s, i);
+    let (x, j) = match (x, s.get(j)) {
+        (Some(x), Some(b' ')) => (x, j + 1),
+        (Some(x), Some(b'\t' | b'\n')) => (x, j),
+        (Some(x), None) => (x, j),
+        (Some(x), Some(c)) if c.is_ascii_whitespace() => (x, j),
+        _ => slow_word(s, i, j)?,
+    };
+    *out = x;
+    Some(j)
+}
+
+/// [`value`] for a word that is not a plain fast-path number.
 #[inline(never)]
 fn slow_word(s: &[u8], i: usize, j: usize) -> Option<(f64, usize)> {
     let end = s[j..]
@@ -1147,9 +1261,9 @@ const POW10_U64: [u64; 9] = [
 ///
 /// Eight bytes at a time while eight are left: which of them are digits
 /// and their value by SWAR arithmetic on one u64 (bunny parse 8.6 → 7.4 M
-/// fuel, brain_skull 29.1 → 26.6 M; for face indices, mostly 1 to 4 digits,
-/// the byte loop of [`fast_int`] is cheaper: 6.3 against 7.8 M on 4968
-/// `f 1 2 3` lines).
+/// fuel, brain_skull 29.1 → 26.6 M; in [`Scan::fast_face`]'s loop the byte
+/// loop of [`fast_int`] was cheaper for face indices: 6.3 against 7.8 M on
+/// 4968 `f 1 2 3` lines; [`Scan::plain_face`] has its own eight-byte step).
 #[inline]
 fn digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
     while let Some(w) = s.get(i..i + 8) {
@@ -1175,6 +1289,22 @@ fn digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
             return (x, i);
         }
     }
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        x = x.wrapping_mul(10).wrapping_add(d as u64);
+        i += 1;
+    }
+    (x, i)
+}
+
+/// [`digits`] one byte at a time: for the integer part of a coordinate,
+/// mostly one or two digits, cheaper than a first eight-byte step (bunny
+/// `v 0 0 0` lines 615 → 582 fuel each).
+#[inline]
+fn byte_digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
     while let Some(&c) = s.get(i) {
         let d = c.wrapping_sub(b'0');
         if d > 9 {
@@ -1243,7 +1373,7 @@ fn fast_number(tok: &[u8]) -> Option<f64> {
 
 /// Clinger's fast path on the number that starts at `i`: its value when it
 /// is exact that way, and the index where the number's syntax stopped.
-#[inline]
+#[inline(always)]
 fn scan_number(s: &[u8], mut i: usize) -> (Option<f64>, usize) {
     let neg = s.get(i) == Some(&b'-');
     if neg || s.get(i) == Some(&b'+') {
@@ -1251,7 +1381,7 @@ fn scan_number(s: &[u8], mut i: usize) -> (Option<f64>, usize) {
     }
     // All digits, leading zeros too: 19 of them always fit in a u64.
     let start = i;
-    let (mut mantissa, j) = digits(s, i, 0);
+    let (mut mantissa, j) = byte_digits(s, i, 0);
     i = j;
     let mut count = i - start;
     let mut exp: i64 = 0;
@@ -1343,7 +1473,8 @@ mod tests {
         // In a line too, where the word ends at a space or a line break.
         for tail in [" ", "\n", "\r\n", ""] {
             let s = format!("{tok}{tail}");
-            let got = word_number(s.as_bytes(), 0).map(|(x, _)| x.to_bits());
+            let mut x = 0.0;
+            let got = value(s.as_bytes(), 0, &mut x).map(|_| x.to_bits());
             assert_eq!(got, want.map(f64::to_bits), "{s:?}");
         }
     }
@@ -1518,6 +1649,87 @@ mod tests {
             resolve(b"-9223372036854775808", 3),
             Some(Err("the relative index reaches before the first element"))
         );
+    }
+
+    /// `plain_face` reads a line as the general reader does, or leaves it
+    /// to the others having recorded nothing: on generated `f` lines with
+    /// every blank, index and line end spelling around the fast path's
+    /// limits (eight-byte windows at the text's end, eight digits, zero,
+    /// forward, relative and signed indices, repeated corners).
+    #[test]
+    fn plain_faces_are_read_as_the_general_reader_reads_them() {
+        let count = 40;
+        let mut seed = 0x5eed_f00d_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut fast_lines = 0;
+        for _ in 0..100_000 {
+            let mut text = String::from("f");
+            text.push(if next() % 8 == 0 { '\t' } else { ' ' });
+            let corners = 1 + next() % 6;
+            // Half the lines plain (indices in range, maybe zero-padded).
+            let clean = next() % 2 == 0;
+            for k in 0..corners {
+                if k > 0 {
+                    for _ in 0..1 + (next() % 8 == 0) as u64 {
+                        text.push(if next() % 8 == 0 { '\t' } else { ' ' });
+                    }
+                }
+                let r = next();
+                let index = match if clean { 10 + r % 8 } else { r % 24 } {
+                    0 => "0".to_string(),
+                    1 => format!("-{}", 1 + r / 32 % 50),
+                    2 => format!("+{}", 1 + r / 32 % 40),
+                    3 => format!("{:08}", 1 + r / 32 % 40),
+                    4 => format!("{:07}", 1 + r / 32 % 40),
+                    5 => format!("{}", 12_345_678 + r / 32 % 10),
+                    6 => format!("{}", count + 1 + (r / 32 % 3) as usize),
+                    7 => format!("{}/1", 1 + r / 32 % 40),
+                    8 => "x".to_string(),
+                    9 => "1.5".to_string(),
+                    10 => "1".to_string(),
+                    11 => format!("{:04}", 1 + r / 32 % 40),
+                    _ => format!("{}", 1 + r / 32 % 40),
+                };
+                text.push_str(&index);
+            }
+            if next() % 6 == 0 {
+                text.push(' ');
+            }
+            text.push_str(["\n", "\r\n", "", "\r", " #c\n", "\n", "\n"][(next() % 7) as usize]);
+            text.push_str(["", "f 1 2 3\n", "v 0 0 0", "\n"][(next() % 4) as usize]);
+            let bytes = text.as_bytes();
+            let fresh = || {
+                let mut scan = Scan::new(bytes.len());
+                scan.positions = vec![[0.0; 3]; count];
+                scan
+            };
+            let mut fast = fresh();
+            let got = fast.plain_face(bytes, 2, 1);
+            if got == 0 {
+                assert!(
+                    fast.corners.is_empty() && fast.arities.is_empty(),
+                    "{text:?}"
+                );
+                continue;
+            }
+            fast_lines += 1;
+            let mut general = fresh();
+            let want = general.general_line(bytes, 0, 1, &mut Joined::default());
+            assert_eq!(Ok(got), want, "{text:?}");
+            assert_eq!(fast.corners, general.corners, "{text:?}");
+            assert_eq!(fast.arities, general.arities, "{text:?}");
+            assert_eq!(
+                (fast.refs, fast.tags.clone(), fast.forward.len()),
+                (general.refs, general.tags.clone(), 0),
+                "{text:?}"
+            );
+        }
+        assert!(fast_lines > 5_000, "{fast_lines}");
     }
 
     #[test]
