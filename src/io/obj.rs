@@ -1164,13 +1164,13 @@ fn line_break(s: &[u8], i: usize) -> Option<usize> {
 }
 
 /// Exactly three numbers from `i` to the end of the line, stored in `p`,
-/// and where the next line starts; 0 when the line is anything else.
+/// and where the next line starts; 0 when the line is anything else (left
+/// to the general reader).
 #[inline(never)]
 fn fast_values(s: &[u8], i: usize, p: &mut [f64; 3]) -> usize {
-    // Three copies of `value` (not a loop): each calls `slow_word` from its
-    // own place, so wasm-opt does not inline it (into a loop body, where
-    // wasmi charges every number for it: `v 0 0 0` lines 582 → 780 fuel
-    // each as a loop, 518 so).
+    // Three copies of `value`, not a loop: as a loop, with a call to the
+    // slow word reader in it that wasm-opt inlined, `v 0 0 0` lines cost
+    // 780 fuel each, 518 so.
     let Some(i) = value(s, i, &mut p[0]) else {
         return 0;
     };
@@ -1184,42 +1184,28 @@ fn fast_values(s: &[u8], i: usize, p: &mut [f64; 3]) -> usize {
 }
 
 /// The number in the word at `i` (after blanks), in `out`, and the index
-/// after it, or after the one blank that follows it; `None` when there is
-/// no word, it is not a number or it may be more (a comment, a `\\`).
+/// after it, or after the one blank that follows it; `None` when it is not
+/// a number [`scan_number`] reads exactly followed by whitespace or the
+/// text's end (the general reader then reads the line: `inf`, 17 digits,
+/// `1e400`, a comment, a `\\`, ...).
 ///
-/// A number that ends at a blank or a `\n` is taken straight from
-/// [`scan_number`] (and a single blank skipped without a loop); anything
-/// else through [`slow_word`] (bunny obj lines 4.16 → 4.00 M fuel, `v 0 0 0`
-/// lines 582 → 518 each).
+/// With a single blank skipped without a loop, and the rest left to the
+/// general reader instead of a slow word reader here: bunny obj lines 4.16
+/// → 3.92 M fuel, `v 0 0 0` lines 582 → 488 each.
 #[inline(always)]
 fn value(s: &[u8], mut i: usize, out: &mut f64) -> Option<usize> {
     if let Some(b' ' | b'\t') = s.get(i) {
         i = skip_blanks(s, i);
     }
     let (x, j) = scan_number(s, i);
-    let (x, j) = match (x, s.get(j)) {
-        (Some(x), Some(b' ')) => (x, j + 1),
-        (Some(x), Some(b'\t' | b'\n')) => (x, j),
-        (Some(x), None) => (x, j),
-        (Some(x), Some(c)) if c.is_ascii_whitespace() => (x, j),
-        _ => slow_word(s, i, j)?,
+    let (x, j) = match (x?, s.get(j)) {
+        (x, Some(b' ')) => (x, j + 1),
+        (x, Some(b'\t' | b'\n') | None) => (x, j),
+        (x, Some(c)) if c.is_ascii_whitespace() => (x, j),
+        _ => return None,
     };
     *out = x;
     Some(j)
-}
-
-/// [`value`] for a word that is not a plain fast-path number.
-#[inline(never)]
-fn slow_word(s: &[u8], i: usize, j: usize) -> Option<(f64, usize)> {
-    let end = s[j..]
-        .iter()
-        .position(|c| c.is_ascii_whitespace())
-        .map_or(s.len(), |k| j + k);
-    let w = &s[i..end];
-    if w.is_empty() || w[0] == b'#' || w.contains(&b'\\') {
-        return None;
-    }
-    number(w).map(|x| (x, end))
 }
 
 /// A small integer (at most 18 digits, an optional `-`) at `i`, and the
@@ -1470,12 +1456,14 @@ mod tests {
             want.map(f64::to_bits),
             "{tok:?}: {got:?} against {want:?}"
         );
-        // In a line too, where the word ends at a space or a line break.
+        // In a line too, where the word ends at a space or a line break:
+        // the fast path reads it so or leaves it to the general reader.
         for tail in [" ", "\n", "\r\n", ""] {
             let s = format!("{tok}{tail}");
             let mut x = 0.0;
-            let got = value(s.as_bytes(), 0, &mut x).map(|_| x.to_bits());
-            assert_eq!(got, want.map(f64::to_bits), "{s:?}");
+            if value(s.as_bytes(), 0, &mut x).is_some() {
+                assert_eq!(Some(x.to_bits()), want.map(f64::to_bits), "{s:?}");
+            }
         }
     }
 
@@ -1600,9 +1588,13 @@ mod tests {
         assert_eq!(number(b"-1.#INF"), Some(f64::NEG_INFINITY));
         assert!(number(b"1.#QNAN\xff").is_some_and(f64::is_nan));
         assert_eq!(number(b"1.#ABC"), None);
-        // The models' spellings take the fast path.
+        // The models' spellings take the fast path, in a line too.
         for tok in ["-3.4101800e-003", "78.850388", "-2.991600", "-68.0000", "1"] {
             assert!(fast_number(tok.as_bytes()).is_some(), "{tok}");
+            for tail in [" ", "\n", "\r\n", "", "\t"] {
+                let line = format!("{tok}{tail}");
+                assert!(value(line.as_bytes(), 0, &mut 0.0).is_some(), "{line:?}");
+            }
         }
         // Eight at a time and one at a time agree, at every length and offset.
         let text = b"0123456789876543210x12345678 9";
@@ -1649,6 +1641,107 @@ mod tests {
             resolve(b"-9223372036854775808", 3),
             Some(Err("the relative index reaches before the first element"))
         );
+    }
+
+    /// `fast_vertex` reads a line as the general reader does, or leaves it
+    /// to it having recorded nothing: on generated `v` lines of numbers in
+    /// every spelling (signs, exponents, many digits, leading zeros, `.5`,
+    /// `5.`, inf and NaN, not numbers), blanks and line ends.
+    #[test]
+    fn fast_vertices_are_read_as_the_general_reader_reads_them() {
+        let tokens = [
+            "0",
+            "-0",
+            "1",
+            "-3.4101800e-003",
+            "1.3031957e-001",
+            ".5",
+            "5.",
+            "-.5",
+            "+1.5",
+            "1e5",
+            "1E-5",
+            "007.25",
+            "-00.000",
+            "123456789012345678",
+            "1234567890123456789",
+            "0.12345678901234567",
+            "9007199254740993",
+            "2.2250738585072014e-308",
+            "1e-22",
+            "1e23",
+            "1e400",
+            "-1e-400",
+            "inf",
+            "-inf",
+            "nan",
+            "1.#IND",
+            "x",
+            "1e",
+            "-",
+            ".",
+            "1.5.5",
+            "0x10",
+            "1,5",
+            "1#",
+            "3.1+e2",
+        ];
+        let mut seed = 0x7e57_0001_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let blanks = [" ", " ", " ", "  ", "\t", " \t"];
+        let mut fast_lines = 0;
+        for _ in 0..100_000 {
+            let mut text = String::from(if next() % 8 == 0 { "v\t" } else { "v " });
+            let n = [3, 3, 3, 3, 2, 4, 6][(next() % 7) as usize];
+            for k in 0..n {
+                if k > 0 {
+                    text.push_str(blanks[(next() % blanks.len() as u64) as usize]);
+                }
+                // Mostly numbers the fast path takes; generated digits too.
+                let r = next();
+                if r % 3 == 0 {
+                    text.push_str(tokens[(r / 4 % tokens.len() as u64) as usize]);
+                } else {
+                    let neg = if r & 16 == 0 { "-" } else { "" };
+                    let e = if r & 32 == 0 {
+                        format!("e-{:03}", r / 64 % 30)
+                    } else {
+                        String::new()
+                    };
+                    text.push_str(&format!(
+                        "{neg}{}.{:07}{e}",
+                        r / 4096 % 100,
+                        r / 8 % 10_000_000
+                    ));
+                }
+            }
+            let ends = [
+                "\n", "\r\n", "", " \n", " # c\n", "\r", "\x0b\n", "\n", "\n",
+            ];
+            text.push_str(ends[(next() % ends.len() as u64) as usize]);
+            text.push_str(["", "v 1 2 3\n", "\n"][(next() % 3) as usize]);
+            let bytes = text.as_bytes();
+            let mut fast = Scan::new(bytes.len());
+            let Some(got) = fast.fast_vertex(bytes, 2) else {
+                assert!(fast.positions.is_empty(), "{text:?}");
+                continue;
+            };
+            fast_lines += 1;
+            let mut general = Scan::new(bytes.len());
+            let want = general.general_line(bytes, 0, 1, &mut Joined::default());
+            assert_eq!(Ok(got), want, "{text:?}");
+            let bits = |p: &Vec<[f64; 3]>| -> Vec<u64> {
+                p.iter().flatten().map(|x| x.to_bits()).collect()
+            };
+            assert_eq!(bits(&fast.positions), bits(&general.positions), "{text:?}");
+            assert_eq!(general.bad_position, None, "{text:?}");
+        }
+        assert!(fast_lines > 5_000, "{fast_lines}");
     }
 
     /// `plain_face` reads a line as the general reader does, or leaves it
