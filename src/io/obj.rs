@@ -20,7 +20,8 @@
 //! Why our own reader: the bunny (206 KB) cost 101 M wasmi fuel through a
 //! line-numbered pre-scan and tobj (tobj alone more than the whole 25 M
 //! parse-and-render target: a `String` per line, a hash map per corner);
-//! this reader costs 7.3 M (brain_skull: 202.6 → 26.4 M). tobj stays as a
+//! this reader cost 7.3 M (brain_skull: 202.6 → 26.4 M), 5.2 M since its
+//! line readers are called through tables (brain_skull 20.5 M). tobj stays as a
 //! dev-dependency: tests/obj_oracle.rs loads every model and corpus file
 //! through both and compares.
 //!
@@ -28,6 +29,10 @@
 //! starts, for every instruction of it outside nested loops and `if`s,
 //! taken or not: hot loops here keep their bodies to a dispatch and calls,
 //! rare paths live in `#[inline(never)]` functions (figures where they are).
+//! wasm-opt (as `scripts/build.sh` runs it) inlines any function called
+//! from one place whatever its size or attributes, so the line readers are
+//! called through tables indexed by a byte of the text ([`LINE_READERS`],
+//! [`SLOW_READERS`]), which neither optimiser can see through.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -55,7 +60,14 @@ type LineReader = fn(&mut Scan, &[u8], usize, usize, usize, &mut Joined) -> usiz
 
 /// The reader of a line by its first byte that is not a blank.
 static LINE_READERS: [LineReader; 256] = {
-    let mut t: [LineReader; 256] = [Scan::other_line; 256];
+    // A line whose first word does not start with one of these is ignored
+    // (`vt`, `s`, `l`, `mtllib`, ...) unless a `\\` continues it: it is
+    // skipped as a comment is. `\x0c` is whitespace to the general reader.
+    let mut t: [LineReader; 256] = [Scan::comment_line; 256];
+    t[b'g' as usize] = Scan::other_line;
+    t[b'o' as usize] = Scan::other_line;
+    t[b'u' as usize] = Scan::other_line;
+    t[0x0c] = Scan::other_line;
     t[b'v' as usize] = Scan::v_line;
     t[b'f' as usize] = Scan::f_line;
     t[b'#' as usize] = Scan::comment_line;
@@ -70,6 +82,7 @@ static LINE_READERS: [LineReader; 256] = {
 static SLOW_READERS: [LineReader; 256] = {
     let mut t: [LineReader; 256] = [Scan::other_line; 256];
     t[b'f' as usize] = Scan::slow_face_line;
+    t[b'v' as usize] = Scan::slow_v_line;
     t
 };
 
@@ -313,7 +326,34 @@ impl Scan {
             Some(b'n') => self.fast_normal(text, i + 2),
             _ => None,
         };
-        match fast {
+        if let Some(next) = fast {
+            return next;
+        }
+        let slow = match text.get(i) {
+            Some(&c) => SLOW_READERS[c as usize],
+            None => Scan::other_line,
+        };
+        slow(self, text, at, i, line_no, joined)
+    }
+
+    /// A line whose first word starts with `v` but is not plain `v` or `vn`:
+    /// `vt` and `vp` lines are ignored (skipped as comments: brain_skull's
+    /// 3800 `vt` lines, obj lines 14.3 → 12.6 M fuel; out of [`Scan::v_line`],
+    /// where the test cost every `v` line 10 fuel), the rest goes to the
+    /// general reader.
+    fn slow_v_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        let skipped = match text.get(i + 1) {
+            Some(b't' | b'p') => comment(text, i),
+            _ => None,
+        };
+        match skipped {
             Some(next) => next,
             None => self.other_line(text, at, i, line_no, joined),
         }
@@ -1641,6 +1681,124 @@ mod tests {
             resolve(b"-9223372036854775808", 3),
             Some(Err("the relative index reaches before the first element"))
         );
+    }
+
+    /// The line loop with its fast readers records what the general reader
+    /// alone records, line by line: on generated texts of every line kind
+    /// (ignored keywords, odd first bytes, continuations, comments).
+    #[test]
+    fn the_line_loop_reads_as_the_general_reader() {
+        let lines = [
+            "v 0 0 0",
+            "v 1 0 0",
+            "v 0 1 0",
+            "v 1.5 -2e-3 7",
+            "vn 0 0 1",
+            "vt 0.5 0.5",
+            "vt 1 \\",
+            "vp 1 2",
+            "vtx 1",
+            "s 1",
+            "s off",
+            "l 1 2",
+            "p 1",
+            "mtllib a.mtl",
+            "usemtl red",
+            "o thing",
+            "g a b",
+            "f 1 2 3",
+            "f 1//1 2//1 3//1",
+            "f 3 2 1 \\",
+            "f -1 -2 -3",
+            "# comment \\",
+            "# c",
+            "",
+            "  ",
+            "\x0bv 1 2 3",
+            "\x0cv 1 2 3",
+            "\x0cf 1 2 3",
+            "\u{e9}v 1 2 3",
+            "v\x0c1 2 3",
+            "vn\t1 1 1",
+            "\tv 2 2 2",
+            "fo 1 2 3",
+            "f\t1 2 3",
+            "\r",
+            "x y z",
+        ];
+        let mut seed = 0x11e5_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for _ in 0..5_000 {
+            let mut text = String::new();
+            for _ in 0..next() % 12 {
+                text.push_str(lines[(next() % lines.len() as u64) as usize]);
+                text.push_str(if next() % 5 == 0 { "\r\n" } else { "\n" });
+            }
+            let bytes = text.as_bytes();
+            let mut fast = Scan::new(bytes.len());
+            let got = fast.run(bytes);
+            let mut general = Scan::new(bytes.len());
+            let mut joined = Joined::default();
+            let (mut at, mut line_no) = (0, 0);
+            let want = loop {
+                if at > bytes.len() {
+                    break Ok(());
+                }
+                line_no += 1;
+                match general.general_line(bytes, at, line_no, &mut joined) {
+                    Ok(next) => at = next,
+                    Err(e) => break Err(e),
+                }
+            };
+            assert_eq!(got, want, "{text:?}");
+            let bits = |p: &Vec<[f64; 3]>| -> Vec<u64> {
+                p.iter().flatten().map(|x| x.to_bits()).collect()
+            };
+            assert_eq!(bits(&fast.positions), bits(&general.positions), "{text:?}");
+            assert_eq!(bits(&fast.normals), bits(&general.normals), "{text:?}");
+            assert_eq!(
+                (&fast.corners, &fast.arities, &fast.tags, fast.refs),
+                (
+                    &general.corners,
+                    &general.arities,
+                    &general.tags,
+                    general.refs
+                ),
+                "{text:?}"
+            );
+            assert_eq!(
+                (&fast.corner_normals, fast.normal_refs, &fast.forward),
+                (
+                    &general.corner_normals,
+                    general.normal_refs,
+                    &general.forward
+                ),
+                "{text:?}"
+            );
+            assert_eq!(
+                (&fast.groups.names, &fast.materials.names),
+                (&general.groups.names, &general.materials.names),
+                "{text:?}"
+            );
+            assert_eq!(
+                (
+                    &fast.face_error,
+                    &fast.bad_position,
+                    &fast.bad_normal_number
+                ),
+                (
+                    &general.face_error,
+                    &general.bad_position,
+                    &general.bad_normal_number
+                ),
+                "{text:?}"
+            );
+        }
     }
 
     /// `fast_vertex` reads a line as the general reader does, or leaves it
