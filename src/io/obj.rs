@@ -20,7 +20,8 @@
 //! Why our own reader: the bunny (206 KB) cost 101 M wasmi fuel through a
 //! line-numbered pre-scan and tobj (tobj alone more than the whole 25 M
 //! parse-and-render target: a `String` per line, a hash map per corner);
-//! this reader costs 7.3 M (brain_skull: 202.6 → 26.4 M). tobj stays as a
+//! this reader cost 7.3 M (brain_skull: 202.6 → 26.4 M), 5.2 M since its
+//! line readers are called through tables (brain_skull 20.5 M). tobj stays as a
 //! dev-dependency: tests/obj_oracle.rs loads every model and corpus file
 //! through both and compares.
 //!
@@ -28,6 +29,10 @@
 //! starts, for every instruction of it outside nested loops and `if`s,
 //! taken or not: hot loops here keep their bodies to a dispatch and calls,
 //! rare paths live in `#[inline(never)]` functions (figures where they are).
+//! wasm-opt (as `scripts/build.sh` runs it) inlines any function called
+//! from one place whatever its size or attributes, so the line readers are
+//! called through tables indexed by a byte of the text ([`LINE_READERS`],
+//! [`SLOW_READERS`]), which neither optimiser can see through.
 
 use std::borrow::Cow;
 use std::collections::HashMap;
@@ -41,6 +46,45 @@ use crate::{bail, Result};
 
 /// No normal on a corner.
 const NONE: u32 = u32::MAX;
+
+/// What a [`LineReader`] returns when the line is wrong: the error is in
+/// `Scan::error`.
+const FAILED: usize = usize::MAX;
+
+/// The reader of a line kind: given the text, where the line starts, its
+/// first byte that is not a blank, its number and the lines continued so
+/// far, it reads the line and says where the next one starts (or
+/// [`FAILED`]). Called through [`LINE_READERS`], so neither LLVM nor
+/// wasm-opt inlines any of them into the line loop.
+type LineReader = fn(&mut Scan, &[u8], usize, usize, usize, &mut Joined) -> usize;
+
+/// The reader of a line by its first byte that is not a blank.
+static LINE_READERS: [LineReader; 256] = {
+    // A line whose first word does not start with one of these is ignored
+    // (`vt`, `s`, `l`, `mtllib`, ...) unless a `\\` continues it: it is
+    // skipped as a comment is. `\x0c` is whitespace to the general reader.
+    let mut t: [LineReader; 256] = [Scan::comment_line; 256];
+    t[b'g' as usize] = Scan::other_line;
+    t[b'o' as usize] = Scan::other_line;
+    t[b'u' as usize] = Scan::other_line;
+    t[0x0c] = Scan::other_line;
+    t[b'v' as usize] = Scan::v_line;
+    t[b'f' as usize] = Scan::f_line;
+    t[b'#' as usize] = Scan::comment_line;
+    t[b'\n' as usize] = Scan::empty_line;
+    t[b'\r' as usize] = Scan::empty_line;
+    t
+};
+
+/// The readers a fast reader leaves a line to, by its first byte: through
+/// a table indexed by a byte read at run time, so that wasm-opt cannot
+/// inline them into the fast reader.
+static SLOW_READERS: [LineReader; 256] = {
+    let mut t: [LineReader; 256] = [Scan::other_line; 256];
+    t[b'f' as usize] = Scan::slow_face_line;
+    t[b'v' as usize] = Scan::slow_v_line;
+    t
+};
 
 pub fn parse(bytes: &[u8]) -> Result<Mesh> {
     if bytes.is_empty() {
@@ -167,6 +211,12 @@ struct Scan {
     bad_position: Option<(usize, String)>,
     bad_normal_number: Option<(usize, String)>,
     last_line: usize,
+    /// Why the line a [`LineReader`] returned [`FAILED`] for is wrong.
+    error: Option<crate::Error>,
+    /// The last face's group and material are resolved and end `tags`,
+    /// and no `g`, `o` or `usemtl` line came since: the next face's are
+    /// the same.
+    tagged: bool,
 }
 
 impl Scan {
@@ -195,6 +245,8 @@ impl Scan {
             bad_position: None,
             bad_normal_number: None,
             last_line: 0,
+            error: None,
+            tagged: false,
         }
     }
 
@@ -203,25 +255,187 @@ impl Scan {
     #[inline(never)]
     fn run(&mut self, text: &[u8]) -> Result<()> {
         // Lines as `split('\n')` gives them: a last one after the last `\n`.
-        // The loop body is a dispatch and calls: with the general reader
-        // inlined here, wasmi charged every empty line 286 fuel, now 60
-        // (the bunny's lines 9.5 → 8.0 M with the line kinds out of line too).
+        // The loop body is a table look-up and one indirect call: wasm-opt
+        // inlines a function called from one place whatever its size, and
+        // wasmi charges a loop iteration for every instruction of its body
+        // outside nested `if`s and loops, so with the line kinds called
+        // directly every line paid for all of them (an empty line 285 fuel).
         let mut at = 0;
         let mut line_no = 0;
         let mut joined = Joined::default();
         while at <= text.len() {
             line_no += 1;
-            if joined.text.is_empty() {
-                if let Some(next) = self.fast_line(text, at, line_no)? {
-                    at = next;
-                    continue;
-                }
+            let next = if joined.text.is_empty() {
+                let i = skip_blanks(text, at);
+                let read = match text.get(i) {
+                    Some(&c) => LINE_READERS[c as usize],
+                    None => Scan::empty_line,
+                };
+                read(self, text, at, i, line_no, &mut joined)
+            } else {
+                Scan::other_line(self, text, at, at, line_no, &mut joined)
+            };
+            if next == FAILED {
+                return Err(self.failed());
             }
-            at = self.general_line(text, at, line_no, &mut joined)?;
+            at = next;
         }
         // A `\` on the last line continues nothing: that line is dropped.
         self.last_line = line_no;
         Ok(())
+    }
+
+    /// The error a line reader returned [`FAILED`] for.
+    #[inline(never)]
+    fn failed(&mut self) -> crate::Error {
+        self.error
+            .take()
+            .unwrap_or_else(|| crate::Error::new("OBJ: a line failed without a message"))
+    }
+
+    /// Any line through the general reader ([`LineReader`]).
+    fn other_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        _i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        match self.general_line(text, at, line_no, joined) {
+            Ok(next) => next,
+            Err(e) => {
+                self.error = Some(e);
+                FAILED
+            }
+        }
+    }
+
+    /// A line whose first word starts with `v`: `v x y z` and `vn x y z`
+    /// read straight from the bytes, anything else by the general reader.
+    fn v_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        let fast = match text.get(i + 1) {
+            Some(b' ' | b'\t') => self.fast_vertex(text, i + 2),
+            Some(b'n') => self.fast_normal(text, i + 2),
+            _ => None,
+        };
+        if let Some(next) = fast {
+            return next;
+        }
+        let slow = match text.get(i) {
+            Some(&c) => SLOW_READERS[c as usize],
+            None => Scan::other_line,
+        };
+        slow(self, text, at, i, line_no, joined)
+    }
+
+    /// A line whose first word starts with `v` but is not plain `v` or `vn`:
+    /// `vt` and `vp` lines are ignored (skipped as comments: brain_skull's
+    /// 3800 `vt` lines, obj lines 14.3 → 12.6 M fuel; out of [`Scan::v_line`],
+    /// where the test cost every `v` line 10 fuel), the rest goes to the
+    /// general reader.
+    fn slow_v_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        let skipped = match text.get(i + 1) {
+            Some(b't' | b'p') => comment(text, i),
+            _ => None,
+        };
+        match skipped {
+            Some(next) => next,
+            None => self.other_line(text, at, i, line_no, joined),
+        }
+    }
+
+    /// A line whose first word starts with `f`: faces of plain position
+    /// indices read straight from the bytes ([`Scan::plain_face`]), any
+    /// other through [`SLOW_READERS`] (where wasm-opt cannot inline
+    /// [`Scan::fast_face`], whose code wasmi would charge every `f` line).
+    fn f_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        if let Some(b' ' | b'\t') = text.get(i + 1) {
+            match self.plain_face(text, i + 2, line_no) {
+                0 => {}
+                next => return next,
+            }
+        }
+        let slow = match text.get(i) {
+            Some(&c) => SLOW_READERS[c as usize],
+            None => Scan::other_line,
+        };
+        slow(self, text, at, i, line_no, joined)
+    }
+
+    /// An `f` line that is not plain position indices: [`Scan::fast_face`],
+    /// else the general reader.
+    fn slow_face_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        let fast = match text.get(i + 1) {
+            Some(b' ' | b'\t') => self.fast_face(text, i + 2, line_no),
+            _ => Ok(None),
+        };
+        match fast {
+            Ok(Some(next)) => next,
+            Ok(None) => self.other_line(text, at, i, line_no, joined),
+            Err(e) => {
+                self.error = Some(e);
+                FAILED
+            }
+        }
+    }
+
+    /// A comment line, unless a `\` continues it.
+    fn comment_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        match comment(text, i) {
+            Some(next) => next,
+            None => self.other_line(text, at, i, line_no, joined),
+        }
+    }
+
+    /// A line of blanks (or one that only looks so: a lone `\r`).
+    fn empty_line(
+        &mut self,
+        text: &[u8],
+        at: usize,
+        i: usize,
+        line_no: usize,
+        joined: &mut Joined,
+    ) -> usize {
+        match line_break(text, i) {
+            Some(next) => next,
+            None => self.other_line(text, at, i, line_no, joined),
+        }
     }
 
     /// A line through the general reader, joined with the next ones while it
@@ -258,30 +472,18 @@ impl Scan {
         Ok(end + 1)
     }
 
-    /// The common lines read straight from the bytes: `v x y z`, `vn x y z`,
-    /// `f` with plain references, comments and empty lines. `Ok(None)` leaves
-    /// the line to the general reader [`Scan::line`] (nothing of it is
-    /// recorded before it is known to be plain): other keywords, a `\`, a
-    /// comment after values, anything wrong. `Some`: where the next line starts.
-    #[inline(always)]
-    fn fast_line(&mut self, s: &[u8], at: usize, line_no: usize) -> Result<Option<usize>> {
-        let i = skip_blanks(s, at);
-        Ok(match (s.get(i), s.get(i + 1)) {
-            (Some(b'v'), Some(b' ' | b'\t')) => self.fast_vertex(s, i + 2),
-            (Some(b'f'), Some(b' ' | b'\t')) => match self.plain_face(s, i + 2, line_no)? {
-                Some(next) => Some(next),
-                None => self.fast_face(s, i + 2, line_no)?,
-            },
-            (Some(b'v'), Some(b'n')) => self.fast_normal(s, i + 2),
-            (Some(b'#'), _) => comment(s, i),
-            _ => line_break(s, i),
-        })
-    }
-
     #[inline(never)]
     fn fast_vertex(&mut self, s: &[u8], i: usize) -> Option<usize> {
-        let (p, next) = fast_values(s, i)?;
-        self.positions.push(p);
+        // Read in place: no copy of the three values.
+        self.positions.push([0.0; 3]);
+        let next = match self.positions.last_mut() {
+            Some(p) => fast_values(s, i, p),
+            None => 0,
+        };
+        if next == 0 {
+            self.positions.pop();
+            return None;
+        }
         if let Some(colors) = &mut self.colors {
             colors.push([1.0; 3]);
         }
@@ -293,48 +495,88 @@ impl Scan {
         if !matches!(s.get(i), Some(b' ' | b'\t')) {
             return None;
         }
-        let (n, next) = fast_values(s, i + 1)?;
-        self.normals.push(n);
-        Some(next)
+        let mut n = [0.0; 3];
+        match fast_values(s, i + 1, &mut n) {
+            0 => None,
+            next => {
+                self.normals.push(n);
+                Some(next)
+            }
+        }
     }
 
     /// An `f` line of position indices only (`f 1 2 3`), already read and
-    /// distinct: [`Scan::fast_face`] without its `/` cases, whose code in
-    /// the loop body wasmi charges every corner for (4968 `f 1 2 3` lines:
-    /// 5.3 → 3.3 M fuel; bunny parse 9.5 → 7.4 M).
-    #[inline(never)]
-    fn plain_face(&mut self, s: &[u8], mut i: usize, line_no: usize) -> Result<Option<usize>> {
+    /// distinct, from `i` (after the blank that follows `f`): where the next
+    /// line starts, 0 to leave the line to [`Scan::fast_face`] (nothing
+    /// recorded), or [`FAILED`]. [`Scan::fast_face`] without its `/` and
+    /// relative cases, whose code in the loop body wasmi charges every
+    /// corner for (4968 `f 1 2 3` lines: 5.3 → 3.3 M fuel; bunny parse 9.5 →
+    /// 7.4 M). The byte after a corner's digits is the blank before the next
+    /// or the line break, so no blank skipping or line-break test runs
+    /// between corners in the common case (`f 1 2 3` lines: 542 → 473 fuel
+    /// each), and the digits are read eight bytes at a time (473 → 415,
+    /// `f 1111 2222 3333` 580 → 414, with [`Scan::tag_face`] out of line).
+    fn plain_face(&mut self, s: &[u8], mut i: usize, line_no: usize) -> usize {
         let start = self.corners.len();
         let count = self.positions.len() as u64;
         let next = loop {
-            i = skip_blanks(s, i);
-            if let Some(next) = line_break(s, i) {
-                break Some(next);
-            }
-            let Some((v, j)) = fast_int(s, i) else {
+            // A corner's digits eight bytes at a time (as in [`digits`]):
+            // the eight bytes from `i`, or the line is left to `fast_face`
+            // (only the text's last line can be that short).
+            let Some(w) = s.get(i..i + 8) else {
                 break None;
             };
-            i = j;
-            if !matches!(s.get(i), None | Some(b' ' | b'\t' | b'\r' | b'\n')) {
+            let mut word = [0u8; 8];
+            word.copy_from_slice(w);
+            let raw = u64::from_le_bytes(word);
+            let d = raw ^ 0x3030_3030_3030_3030;
+            let other = ((d & 0x7F7F_7F7F_7F7F_7F7F).wrapping_add(0x7676_7676_7676_7676) | d)
+                & 0x8080_8080_8080_8080;
+            let n = other.trailing_zeros() / 8;
+            if n.wrapping_sub(1) >= 7 {
+                // No digit (more blanks, the line's end, not plain) or 8 or
+                // more of them (left to `fast_face`).
+                match s[i] {
+                    b' ' | b'\t' if n == 0 => {
+                        i = skip_blanks(s, i);
+                        continue;
+                    }
+                    _ if n == 0 => break line_break(s, i),
+                    _ => break None,
+                }
+            }
+            // The n digits at the top, the first most significant.
+            let v = d << (8 * (8 - n));
+            let v = ((v & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561)) >> 8;
+            let v = ((v & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601)) >> 16;
+            let x = ((v & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001)) >> 32;
+            // 1-based, of a position read already.
+            if x == 0 || x > count {
                 break None;
             }
-            match index(v, count as usize) {
-                Ok(v) if v < count => self.corners.push(v as u32),
-                _ => break None,
+            self.corners.push((x - 1) as u32);
+            i += n as usize;
+            match (raw >> (8 * n)) as u8 {
+                b' ' | b'\t' => i += 1,
+                b'\n' => break Some(i + 1),
+                _ => break line_break(s, i),
             }
         };
         let c = &self.corners[start..];
         let plain = c.len() >= 3 && c[0] != c[c.len() - 1] && c.windows(2).all(|w| w[0] != w[1]);
         let Some(next) = next.filter(|_| plain) else {
             self.corners.truncate(start);
-            return Ok(None);
+            return 0;
         };
         let n = c.len();
         if !self.corner_normals.is_empty() {
             self.corner_normals.resize(start + n, NONE);
         }
-        self.commit_face(n, line_no)?;
-        Ok(Some(next))
+        if let Err(e) = self.commit_face(n, line_no) {
+            self.error = Some(e);
+            return FAILED;
+        }
+        next
     }
 
     /// An `f` line of plain `v`, `v/vt`, `v//vn` or `v/vt/vn` references to
@@ -421,10 +663,12 @@ impl Scan {
             b"vn" => self.normal(words, line_no),
             b"f" | b"fo" => self.face(words, line_no),
             b"g" | b"o" => {
+                self.tagged = false;
                 self.groups.set(name(line, words.i));
                 Ok(())
             }
             b"usemtl" => {
+                self.tagged = false;
                 self.materials.set(name(line, words.i));
                 Ok(())
             }
@@ -529,6 +773,18 @@ impl Scan {
     fn commit_face(&mut self, n: usize, line_no: usize) -> Result<()> {
         self.refs += n;
         self.arities.push(n as u32);
+        if self.tagged {
+            return Ok(());
+        }
+        self.tag_face(line_no)
+    }
+
+    /// The group and material of the face just counted, the first one
+    /// after a `g`, `o` or `usemtl` line (or the first face): out of line,
+    /// as a face of the same run costs only a flag test (bunny obj lines
+    /// 4.90 → 4.16 M fuel with the eight-byte corners of `plain_face`).
+    #[inline(never)]
+    fn tag_face(&mut self, line_no: usize) -> Result<()> {
         let g = match self.groups.id {
             Some(id) => id,
             None => self.groups.resolve("default", "groups", line_no)?,
@@ -540,6 +796,7 @@ impl Scan {
         if self.tags.last().map(|t| (t.1, t.2)) != Some((g, m)) {
             self.tags.push((self.arities.len() - 1, g, m));
         }
+        self.tagged = true;
         Ok(())
     }
 
@@ -946,47 +1203,49 @@ fn line_break(s: &[u8], i: usize) -> Option<usize> {
     }
 }
 
-/// Exactly three numbers from `i` to the end of the line, and where the
-/// next line starts.
-#[inline]
-fn fast_values(s: &[u8], mut i: usize) -> Option<([f64; 3], usize)> {
-    let mut p = [0.0; 3];
-    for c in &mut p {
-        i = skip_blanks(s, i);
-        let (x, j) = word_number(s, i)?;
-        *c = x;
-        i = j;
-    }
-    Some((p, line_break(s, skip_blanks(s, i))?))
-}
-
-/// The number in the word at `i` and the index after it; `None` when there
-/// is no word, it is not a number or it may be more (a comment, a `\`).
-#[inline]
-fn word_number(s: &[u8], i: usize) -> Option<(f64, usize)> {
-    let (x, j) = scan_number(s, i);
-    let delimited = match s.get(j) {
-        None => true,
-        Some(&c) => c.is_ascii_whitespace(),
-    };
-    if let (Some(x), true) = (x, delimited) {
-        return Some((x, j));
-    }
-    slow_word(s, i, j)
-}
-
-/// [`word_number`] for a word that is not a plain fast-path number.
+/// Exactly three numbers from `i` to the end of the line, stored in `p`,
+/// and where the next line starts; 0 when the line is anything else (left
+/// to the general reader).
 #[inline(never)]
-fn slow_word(s: &[u8], i: usize, j: usize) -> Option<(f64, usize)> {
-    let end = s[j..]
-        .iter()
-        .position(|c| c.is_ascii_whitespace())
-        .map_or(s.len(), |k| j + k);
-    let w = &s[i..end];
-    if w.is_empty() || w[0] == b'#' || w.contains(&b'\\') {
-        return None;
+fn fast_values(s: &[u8], i: usize, p: &mut [f64; 3]) -> usize {
+    // Three copies of `value`, not a loop: as a loop, with a call to the
+    // slow word reader in it that wasm-opt inlined, `v 0 0 0` lines cost
+    // 780 fuel each, 518 so.
+    let Some(i) = value(s, i, &mut p[0]) else {
+        return 0;
+    };
+    let Some(i) = value(s, i, &mut p[1]) else {
+        return 0;
+    };
+    let Some(i) = value(s, i, &mut p[2]) else {
+        return 0;
+    };
+    line_break(s, skip_blanks(s, i)).unwrap_or(0)
+}
+
+/// The number in the word at `i` (after blanks), in `out`, and the index
+/// after it, or after the one blank that follows it; `None` when it is not
+/// a number [`scan_number`] reads exactly followed by whitespace or the
+/// text's end (the general reader then reads the line: `inf`, 17 digits,
+/// `1e400`, a comment, a `\\`, ...).
+///
+/// With a single blank skipped without a loop, and the rest left to the
+/// general reader instead of a slow word reader here: bunny obj lines 4.16
+/// → 3.92 M fuel, `v 0 0 0` lines 582 → 488 each.
+#[inline(always)]
+fn value(s: &[u8], mut i: usize, out: &mut f64) -> Option<usize> {
+    if let Some(b' ' | b'\t') = s.get(i) {
+        i = skip_blanks(s, i);
     }
-    number(w).map(|x| (x, end))
+    let (x, j) = scan_number(s, i);
+    let (x, j) = match (x?, s.get(j)) {
+        (x, Some(b' ')) => (x, j + 1),
+        (x, Some(b'\t' | b'\n') | None) => (x, j),
+        (x, Some(c)) if c.is_ascii_whitespace() => (x, j),
+        _ => return None,
+    };
+    *out = x;
+    Some(j)
 }
 
 /// A small integer (at most 18 digits, an optional `-`) at `i`, and the
@@ -1028,9 +1287,9 @@ const POW10_U64: [u64; 9] = [
 ///
 /// Eight bytes at a time while eight are left: which of them are digits
 /// and their value by SWAR arithmetic on one u64 (bunny parse 8.6 → 7.4 M
-/// fuel, brain_skull 29.1 → 26.6 M; for face indices, mostly 1 to 4 digits,
-/// the byte loop of [`fast_int`] is cheaper: 6.3 against 7.8 M on 4968
-/// `f 1 2 3` lines).
+/// fuel, brain_skull 29.1 → 26.6 M; in [`Scan::fast_face`]'s loop the byte
+/// loop of [`fast_int`] was cheaper for face indices: 6.3 against 7.8 M on
+/// 4968 `f 1 2 3` lines; [`Scan::plain_face`] has its own eight-byte step).
 #[inline]
 fn digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
     while let Some(w) = s.get(i..i + 8) {
@@ -1056,6 +1315,22 @@ fn digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
             return (x, i);
         }
     }
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        x = x.wrapping_mul(10).wrapping_add(d as u64);
+        i += 1;
+    }
+    (x, i)
+}
+
+/// [`digits`] one byte at a time: for the integer part of a coordinate,
+/// mostly one or two digits, cheaper than a first eight-byte step (bunny
+/// `v 0 0 0` lines 615 → 582 fuel each).
+#[inline]
+fn byte_digits(s: &[u8], mut i: usize, mut x: u64) -> (u64, usize) {
     while let Some(&c) = s.get(i) {
         let d = c.wrapping_sub(b'0');
         if d > 9 {
@@ -1124,7 +1399,7 @@ fn fast_number(tok: &[u8]) -> Option<f64> {
 
 /// Clinger's fast path on the number that starts at `i`: its value when it
 /// is exact that way, and the index where the number's syntax stopped.
-#[inline]
+#[inline(always)]
 fn scan_number(s: &[u8], mut i: usize) -> (Option<f64>, usize) {
     let neg = s.get(i) == Some(&b'-');
     if neg || s.get(i) == Some(&b'+') {
@@ -1132,7 +1407,7 @@ fn scan_number(s: &[u8], mut i: usize) -> (Option<f64>, usize) {
     }
     // All digits, leading zeros too: 19 of them always fit in a u64.
     let start = i;
-    let (mut mantissa, j) = digits(s, i, 0);
+    let (mut mantissa, j) = byte_digits(s, i, 0);
     i = j;
     let mut count = i - start;
     let mut exp: i64 = 0;
@@ -1221,11 +1496,14 @@ mod tests {
             want.map(f64::to_bits),
             "{tok:?}: {got:?} against {want:?}"
         );
-        // In a line too, where the word ends at a space or a line break.
+        // In a line too, where the word ends at a space or a line break:
+        // the fast path reads it so or leaves it to the general reader.
         for tail in [" ", "\n", "\r\n", ""] {
             let s = format!("{tok}{tail}");
-            let got = word_number(s.as_bytes(), 0).map(|(x, _)| x.to_bits());
-            assert_eq!(got, want.map(f64::to_bits), "{s:?}");
+            let mut x = 0.0;
+            if value(s.as_bytes(), 0, &mut x).is_some() {
+                assert_eq!(Some(x.to_bits()), want.map(f64::to_bits), "{s:?}");
+            }
         }
     }
 
@@ -1350,9 +1628,13 @@ mod tests {
         assert_eq!(number(b"-1.#INF"), Some(f64::NEG_INFINITY));
         assert!(number(b"1.#QNAN\xff").is_some_and(f64::is_nan));
         assert_eq!(number(b"1.#ABC"), None);
-        // The models' spellings take the fast path.
+        // The models' spellings take the fast path, in a line too.
         for tok in ["-3.4101800e-003", "78.850388", "-2.991600", "-68.0000", "1"] {
             assert!(fast_number(tok.as_bytes()).is_some(), "{tok}");
+            for tail in [" ", "\n", "\r\n", "", "\t"] {
+                let line = format!("{tok}{tail}");
+                assert!(value(line.as_bytes(), 0, &mut 0.0).is_some(), "{line:?}");
+            }
         }
         // Eight at a time and one at a time agree, at every length and offset.
         let text = b"0123456789876543210x12345678 9";
@@ -1399,6 +1681,306 @@ mod tests {
             resolve(b"-9223372036854775808", 3),
             Some(Err("the relative index reaches before the first element"))
         );
+    }
+
+    /// The line loop with its fast readers records what the general reader
+    /// alone records, line by line: on generated texts of every line kind
+    /// (ignored keywords, odd first bytes, continuations, comments).
+    #[test]
+    fn the_line_loop_reads_as_the_general_reader() {
+        let lines = [
+            "v 0 0 0",
+            "v 1 0 0",
+            "v 0 1 0",
+            "v 1.5 -2e-3 7",
+            "vn 0 0 1",
+            "vt 0.5 0.5",
+            "vt 1 \\",
+            "vp 1 2",
+            "vtx 1",
+            "s 1",
+            "s off",
+            "l 1 2",
+            "p 1",
+            "mtllib a.mtl",
+            "usemtl red",
+            "o thing",
+            "g a b",
+            "f 1 2 3",
+            "f 1//1 2//1 3//1",
+            "f 3 2 1 \\",
+            "f -1 -2 -3",
+            "# comment \\",
+            "# c",
+            "",
+            "  ",
+            "\x0bv 1 2 3",
+            "\x0cv 1 2 3",
+            "\x0cf 1 2 3",
+            "\u{e9}v 1 2 3",
+            "v\x0c1 2 3",
+            "vn\t1 1 1",
+            "\tv 2 2 2",
+            "fo 1 2 3",
+            "f\t1 2 3",
+            "\r",
+            "x y z",
+        ];
+        let mut seed = 0x11e5_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for _ in 0..5_000 {
+            let mut text = String::new();
+            for _ in 0..next() % 12 {
+                text.push_str(lines[(next() % lines.len() as u64) as usize]);
+                text.push_str(if next() % 5 == 0 { "\r\n" } else { "\n" });
+            }
+            let bytes = text.as_bytes();
+            let mut fast = Scan::new(bytes.len());
+            let got = fast.run(bytes);
+            let mut general = Scan::new(bytes.len());
+            let mut joined = Joined::default();
+            let (mut at, mut line_no) = (0, 0);
+            let want = loop {
+                if at > bytes.len() {
+                    break Ok(());
+                }
+                line_no += 1;
+                match general.general_line(bytes, at, line_no, &mut joined) {
+                    Ok(next) => at = next,
+                    Err(e) => break Err(e),
+                }
+            };
+            assert_eq!(got, want, "{text:?}");
+            let bits = |p: &Vec<[f64; 3]>| -> Vec<u64> {
+                p.iter().flatten().map(|x| x.to_bits()).collect()
+            };
+            assert_eq!(bits(&fast.positions), bits(&general.positions), "{text:?}");
+            assert_eq!(bits(&fast.normals), bits(&general.normals), "{text:?}");
+            assert_eq!(
+                (&fast.corners, &fast.arities, &fast.tags, fast.refs),
+                (
+                    &general.corners,
+                    &general.arities,
+                    &general.tags,
+                    general.refs
+                ),
+                "{text:?}"
+            );
+            assert_eq!(
+                (&fast.corner_normals, fast.normal_refs, &fast.forward),
+                (
+                    &general.corner_normals,
+                    general.normal_refs,
+                    &general.forward
+                ),
+                "{text:?}"
+            );
+            assert_eq!(
+                (&fast.groups.names, &fast.materials.names),
+                (&general.groups.names, &general.materials.names),
+                "{text:?}"
+            );
+            assert_eq!(
+                (
+                    &fast.face_error,
+                    &fast.bad_position,
+                    &fast.bad_normal_number
+                ),
+                (
+                    &general.face_error,
+                    &general.bad_position,
+                    &general.bad_normal_number
+                ),
+                "{text:?}"
+            );
+        }
+    }
+
+    /// `fast_vertex` reads a line as the general reader does, or leaves it
+    /// to it having recorded nothing: on generated `v` lines of numbers in
+    /// every spelling (signs, exponents, many digits, leading zeros, `.5`,
+    /// `5.`, inf and NaN, not numbers), blanks and line ends.
+    #[test]
+    fn fast_vertices_are_read_as_the_general_reader_reads_them() {
+        let tokens = [
+            "0",
+            "-0",
+            "1",
+            "-3.4101800e-003",
+            "1.3031957e-001",
+            ".5",
+            "5.",
+            "-.5",
+            "+1.5",
+            "1e5",
+            "1E-5",
+            "007.25",
+            "-00.000",
+            "123456789012345678",
+            "1234567890123456789",
+            "0.12345678901234567",
+            "9007199254740993",
+            "2.2250738585072014e-308",
+            "1e-22",
+            "1e23",
+            "1e400",
+            "-1e-400",
+            "inf",
+            "-inf",
+            "nan",
+            "1.#IND",
+            "x",
+            "1e",
+            "-",
+            ".",
+            "1.5.5",
+            "0x10",
+            "1,5",
+            "1#",
+            "3.1+e2",
+        ];
+        let mut seed = 0x7e57_0001_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let blanks = [" ", " ", " ", "  ", "\t", " \t"];
+        let mut fast_lines = 0;
+        for _ in 0..100_000 {
+            let mut text = String::from(if next() % 8 == 0 { "v\t" } else { "v " });
+            let n = [3, 3, 3, 3, 2, 4, 6][(next() % 7) as usize];
+            for k in 0..n {
+                if k > 0 {
+                    text.push_str(blanks[(next() % blanks.len() as u64) as usize]);
+                }
+                // Mostly numbers the fast path takes; generated digits too.
+                let r = next();
+                if r % 3 == 0 {
+                    text.push_str(tokens[(r / 4 % tokens.len() as u64) as usize]);
+                } else {
+                    let neg = if r & 16 == 0 { "-" } else { "" };
+                    let e = if r & 32 == 0 {
+                        format!("e-{:03}", r / 64 % 30)
+                    } else {
+                        String::new()
+                    };
+                    text.push_str(&format!(
+                        "{neg}{}.{:07}{e}",
+                        r / 4096 % 100,
+                        r / 8 % 10_000_000
+                    ));
+                }
+            }
+            let ends = [
+                "\n", "\r\n", "", " \n", " # c\n", "\r", "\x0b\n", "\n", "\n",
+            ];
+            text.push_str(ends[(next() % ends.len() as u64) as usize]);
+            text.push_str(["", "v 1 2 3\n", "\n"][(next() % 3) as usize]);
+            let bytes = text.as_bytes();
+            let mut fast = Scan::new(bytes.len());
+            let Some(got) = fast.fast_vertex(bytes, 2) else {
+                assert!(fast.positions.is_empty(), "{text:?}");
+                continue;
+            };
+            fast_lines += 1;
+            let mut general = Scan::new(bytes.len());
+            let want = general.general_line(bytes, 0, 1, &mut Joined::default());
+            assert_eq!(Ok(got), want, "{text:?}");
+            let bits = |p: &Vec<[f64; 3]>| -> Vec<u64> {
+                p.iter().flatten().map(|x| x.to_bits()).collect()
+            };
+            assert_eq!(bits(&fast.positions), bits(&general.positions), "{text:?}");
+            assert_eq!(general.bad_position, None, "{text:?}");
+        }
+        assert!(fast_lines > 5_000, "{fast_lines}");
+    }
+
+    /// `plain_face` reads a line as the general reader does, or leaves it
+    /// to the others having recorded nothing: on generated `f` lines with
+    /// every blank, index and line end spelling around the fast path's
+    /// limits (eight-byte windows at the text's end, eight digits, zero,
+    /// forward, relative and signed indices, repeated corners).
+    #[test]
+    fn plain_faces_are_read_as_the_general_reader_reads_them() {
+        let count = 40;
+        let mut seed = 0x5eed_f00d_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut fast_lines = 0;
+        for _ in 0..100_000 {
+            let mut text = String::from("f");
+            text.push(if next() % 8 == 0 { '\t' } else { ' ' });
+            let corners = 1 + next() % 6;
+            // Half the lines plain (indices in range, maybe zero-padded).
+            let clean = next() % 2 == 0;
+            for k in 0..corners {
+                if k > 0 {
+                    for _ in 0..1 + (next() % 8 == 0) as u64 {
+                        text.push(if next() % 8 == 0 { '\t' } else { ' ' });
+                    }
+                }
+                let r = next();
+                let index = match if clean { 10 + r % 8 } else { r % 24 } {
+                    0 => "0".to_string(),
+                    1 => format!("-{}", 1 + r / 32 % 50),
+                    2 => format!("+{}", 1 + r / 32 % 40),
+                    3 => format!("{:08}", 1 + r / 32 % 40),
+                    4 => format!("{:07}", 1 + r / 32 % 40),
+                    5 => format!("{}", 12_345_678 + r / 32 % 10),
+                    6 => format!("{}", count + 1 + (r / 32 % 3) as usize),
+                    7 => format!("{}/1", 1 + r / 32 % 40),
+                    8 => "x".to_string(),
+                    9 => "1.5".to_string(),
+                    10 => "1".to_string(),
+                    11 => format!("{:04}", 1 + r / 32 % 40),
+                    _ => format!("{}", 1 + r / 32 % 40),
+                };
+                text.push_str(&index);
+            }
+            if next() % 6 == 0 {
+                text.push(' ');
+            }
+            text.push_str(["\n", "\r\n", "", "\r", " #c\n", "\n", "\n"][(next() % 7) as usize]);
+            text.push_str(["", "f 1 2 3\n", "v 0 0 0", "\n"][(next() % 4) as usize]);
+            let bytes = text.as_bytes();
+            let fresh = || {
+                let mut scan = Scan::new(bytes.len());
+                scan.positions = vec![[0.0; 3]; count];
+                scan
+            };
+            let mut fast = fresh();
+            let got = fast.plain_face(bytes, 2, 1);
+            if got == 0 {
+                assert!(
+                    fast.corners.is_empty() && fast.arities.is_empty(),
+                    "{text:?}"
+                );
+                continue;
+            }
+            fast_lines += 1;
+            let mut general = fresh();
+            let want = general.general_line(bytes, 0, 1, &mut Joined::default());
+            assert_eq!(Ok(got), want, "{text:?}");
+            assert_eq!(fast.corners, general.corners, "{text:?}");
+            assert_eq!(fast.arities, general.arities, "{text:?}");
+            assert_eq!(
+                (fast.refs, fast.tags.clone(), fast.forward.len()),
+                (general.refs, general.tags.clone(), 0),
+                "{text:?}"
+            );
+        }
+        assert!(fast_lines > 5_000, "{fast_lines}");
     }
 
     #[test]
