@@ -20,7 +20,7 @@
 //! Why our own reader: the bunny (206 KB) cost 101 M wasmi fuel through a
 //! line-numbered pre-scan and tobj (tobj alone more than the whole 25 M
 //! parse-and-render target: a `String` per line, a hash map per corner);
-//! this reader cost 7.3 M (brain_skull: 202.6 → 26.4 M), 5.2 M since its
+//! this reader cost 7.3 M (brain_skull: 202.6 → 26.4 M), 5.1 M since its
 //! line readers are called through tables (brain_skull 20.5 M). tobj stays as a
 //! dev-dependency: tests/obj_oracle.rs loads every model and corpus file
 //! through both and compares.
@@ -563,7 +563,12 @@ impl Scan {
             }
         };
         let c = &self.corners[start..];
-        let plain = c.len() >= 3 && c[0] != c[c.len() - 1] && c.windows(2).all(|w| w[0] != w[1]);
+        // A triangle's three tests without the windows loop (bunny obj lines
+        // 3.95 → 3.89 M fuel, teapot 4.84 → 4.77 M).
+        let plain = match *c {
+            [p, q, r] => p != q && q != r && r != p,
+            _ => c.len() >= 3 && c[0] != c[c.len() - 1] && c.windows(2).all(|w| w[0] != w[1]),
+        };
         let Some(next) = next.filter(|_| plain) else {
             self.corners.truncate(start);
             return 0;
