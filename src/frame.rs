@@ -76,25 +76,27 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
             width: config.wireframe.width,
         }
     });
-    let setup = Arc::new(crate::probe::within("setup", || raster::Setup::layered(
-        mesh,
-        camera.view_proj_f32(),
-        frame,
-        raster::RasterParams {
-            // X-ray shows back faces (opaque) through the front ones;
-            // a wireframe draws every edge.
-            cull_backface: config.cull_backface && !xray && mode != RenderMode::Wireframe,
-            flip_winding: mesh.is_inside_out(),
-        },
-        raster::Layers {
-            group_alpha: groups
-                .alpha
-                .as_ref()
-                .map(|(faces, alpha)| (&faces[..], &alpha[..])),
-            front_alpha: xray.then_some(config.xray_opacity),
-            bin_margin: wire.map_or(0.0, |l| wireframe::reach(l.width, frame.factor)),
-        },
-    )));
+    let setup = Arc::new(crate::probe::within("setup", || {
+        raster::Setup::layered(
+            mesh,
+            camera.view_proj_f32(),
+            frame,
+            raster::RasterParams {
+                // X-ray shows back faces (opaque) through the front ones;
+                // a wireframe draws every edge.
+                cull_backface: config.cull_backface && !xray && mode != RenderMode::Wireframe,
+                flip_winding: mesh.is_inside_out(),
+            },
+            raster::Layers {
+                group_alpha: groups
+                    .alpha
+                    .as_ref()
+                    .map(|(faces, alpha)| (&faces[..], &alpha[..])),
+                front_alpha: xray.then_some(config.xray_opacity),
+                bin_margin: wire.map_or(0.0, |l| wireframe::reach(l.width, frame.factor)),
+            },
+        )
+    }));
     let resolve_params = resolve::ResolveParams {
         background: config.background.map(|c| space.color(c)),
         opacity: config.opacity,
@@ -109,7 +111,9 @@ pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
         let lines = wireframe::add(&mut graph, setup.clone(), None, line);
         resolve::add_premultiplied(&mut graph, lines, setup.clone(), resolve_params, fxaa)
     } else {
-        let surface = Arc::new(crate::probe::within("surface", || Surface::new(mesh, config))?);
+        let surface = Arc::new(crate::probe::within("surface", || {
+            Surface::new(mesh, config)
+        })?);
         let params = Lighting::new(config, &camera, mesh);
         let vis = raster::add(&mut graph, setup.clone());
         let mut color = shade::add(

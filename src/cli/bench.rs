@@ -511,6 +511,11 @@ pub fn run(args: &BenchArgs) -> Result<String> {
     Ok(report)
 }
 
+/// The plugin's `render` arguments as Typst passes them.
+fn render_args<'a>(format_name: &'a str, bytes: &'a [u8], options: &'a str) -> [&'a [u8]; 4] {
+    [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"]
+}
+
 /// Fuel per probe span of a `fuel-probe` plugin: `parse` from a first
 /// render, everything else from a second one (the parsed model cached).
 pub(super) fn pass_fuel(
@@ -520,7 +525,7 @@ pub(super) fn pass_fuel(
     options: &str,
 ) -> Result<Vec<(String, u64)>> {
     let format_name = format.name().to_ascii_lowercase();
-    let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
+    let args = render_args(&format_name, bytes, options);
     let mut plugin = WasmPlugin::load(probe)?;
     let first = plugin.call("render", &args)?;
     let parse = first
@@ -558,7 +563,7 @@ pub(super) fn first_call_fuel(
     options: &str,
 ) -> Result<Vec<(String, u64)>> {
     let format_name = format.name().to_ascii_lowercase();
-    let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
+    let args = render_args(&format_name, bytes, options);
     let lazy = WasmPlugin::load(probe)?.call("render", &args)?;
     let eager = WasmPlugin::load_eager(probe)?.call("render", &args)?;
     let mut spans = eager.spans.clone();
