@@ -539,9 +539,12 @@ struct LaneRun<'a> {
 /// at a time, no lane idle: the scratch writes and reads cost more than
 /// the idle lanes of short runs do.)
 ///
-/// One copy of the tile loop per (perspective, point lights, colours),
-/// so a chunk runs only its own case's code: with the three decided per
-/// chunk, the default bunny's 19.6k chunks cost about 380 fuel each.
+/// One copy of the tile loop per (perspective, point lights, colours, one
+/// light), so a chunk runs only its own case's code: with them decided per
+/// chunk, the default bunny's 19.6k chunks cost about 380 fuel each
+/// (`shade` 12.6 → 10.5 M fuel at 500²). (A one-light copy for the
+/// colour path too measured the default at 10.4 M against 9.4: wasm-opt
+/// laid the copies out otherwise.)
 fn shade_lanes(
     setup: &Setup,
     surface: &Surface,
@@ -574,7 +577,8 @@ fn shade_lanes(
 }
 
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
-/// some point light or none, colours from the file or not.
+/// some point light or none, colours from the file or not, one light or
+/// more.
 #[inline(never)]
 fn shade_lanes_tile<
     const PERSPECTIVE: bool,
@@ -655,6 +659,7 @@ fn shade_lanes_run<
     let material = ctx.params.material;
     let line = |q: usize, i: F4| F4::splat(start[q]).add(F4::splat(step[q]).mul(i));
     let offsets = F4::new(0.0, 1.0, 2.0, 3.0);
+    // A run has a sample at least (lo < hi): tested at the end.
     let mut at = lo;
     loop {
         let k = F4::splat((at - lo) as f32).add(offsets);
