@@ -89,9 +89,15 @@ impl Exponent {
 
     /// [`Exponent::pow`] of four lanes in v128 lanes (the shade pass's
     /// lanes path): the same multiplies in the same order, lane by lane.
+    /// The defaults, shininess 32 and fresnel power 5, take straight-line
+    /// multiplies instead of the loops, whose bit tests and branches wasmi
+    /// runs per chunk: bunny 500² `shade` 9.2 → 8.7 M wasm fuel. (More arms
+    /// cost more than they save: with 16, 32, 64, 3 and 5, 9.3 M; with every
+    /// power of two to 512 and every exponent to 16, 13.3 M.)
     #[inline(always)]
     pub fn pow_lanes(self, x: F4) -> F4 {
         match self {
+            Exponent::Squarings(5) => pow_const::<32>(x),
             Exponent::Squarings(k) => {
                 let mut y = x;
                 for _ in 0..k {
@@ -99,17 +105,8 @@ impl Exponent {
                 }
                 y
             }
-            Exponent::Int(mut e) => {
-                let (mut base, mut acc) = (x, F4::splat(1.0));
-                while e > 0 {
-                    if e & 1 == 1 {
-                        acc = acc.mul(base);
-                    }
-                    base = base.mul(base);
-                    e >>= 1;
-                }
-                acc
-            }
+            Exponent::Int(5) => pow_const::<5>(x),
+            Exponent::Int(e) => pow_loop(x, e),
             Exponent::Real(n) => F4::load(&x.lanes().map(|v| libm::powf(v, n))),
         }
     }
@@ -130,6 +127,41 @@ impl Exponent {
             _ => x.map(|v| self.pow(v)),
         }
     }
+}
+
+/// `x^E` by [`Exponent::pow`]'s binary method, unrolled for a constant
+/// `E`: the same products in the same order (`1 · x` is `x` exactly, so
+/// the first factor is taken as it is; `x^(2^k)` is `k` squarings either way).
+#[inline(always)]
+fn pow_const<const E: u32>(x: F4) -> F4 {
+    let (mut base, mut acc, mut e) = (x, None::<F4>, E);
+    while e > 0 {
+        if e & 1 == 1 {
+            acc = Some(match acc {
+                Some(a) => a.mul(base),
+                None => base,
+            });
+        }
+        e >>= 1;
+        if e > 0 {
+            base = base.mul(base);
+        }
+    }
+    acc.unwrap_or(F4::splat(1.0))
+}
+
+/// `x^e` by [`Exponent::pow`]'s binary method, lane by lane, for any `e`.
+#[inline(always)]
+fn pow_loop(x: F4, mut e: u32) -> F4 {
+    let (mut base, mut acc) = (x, F4::splat(1.0));
+    while e > 0 {
+        if e & 1 == 1 {
+            acc = acc.mul(base);
+        }
+        base = base.mul(base);
+        e >>= 1;
+    }
+    acc
 }
 
 /// `v / |v|`, or zero for a zero vector. glam's `normalize_or_zero` tests
@@ -1467,6 +1499,24 @@ mod tests {
         let c = p.light(BASE, Vec3::ZERO, -Vec3::Z, Vec3::Z, &p.material);
         for k in 0..3 {
             assert!((c[k] - BASE[k] * 0.2).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn lane_powers_are_the_scalar_powers_bit_for_bit() {
+        // Every straight-line arm, the loops past them, and a real exponent.
+        let mut exponents: Vec<f32> = (0..=40).map(|n| n as f32).collect();
+        exponents.extend((0..=10).map(|k| (1u32 << k) as f32));
+        exponents.extend([100.0, 1000.0, 2.5]);
+        let xs = [0.0f32, 1e-3, 0.3, 0.5, 0.7071, 0.999, 1.0, 1.7];
+        for &n in &exponents {
+            let e = Exponent::new(n);
+            for x in xs.chunks(4) {
+                let got = e.pow_lanes(F4::load(&[x[0], x[1], x[2], x[3]])).lanes();
+                for j in 0..4 {
+                    assert_eq!(got[j].to_bits(), e.pow(x[j]).to_bits(), "{n}: {}", x[j]);
+                }
+            }
         }
     }
 
