@@ -394,12 +394,14 @@ const LANE_CACHE: usize = 512;
 /// The lanes path's quantities, each Σ_k e_k·W_k over a sub-triangle's
 /// edge functions e_k (see [`LaneTri`]): the normal, the view vector
 /// (perspective) or the point (parallel view), the perspective weight, the
-/// colour.
+/// colour. Kept four to a v128 group (quantity q is lane q % 4 of group
+/// q / 4), so a run's start is three multiply-adds a group.
 const QN: usize = 0;
 const QV: usize = 3;
 const QS: usize = 6;
 const QC: usize = 7;
 const QUANTITIES: usize = 10;
+const GROUPS: usize = QUANTITIES.div_ceil(4);
 
 /// One sub-triangle's shading inputs as functions of the sample position.
 /// With λ_k ∝ e_k / w_k the perspective-correct barycentrics, every
@@ -408,16 +410,39 @@ const QUANTITIES: usize = 10;
 /// normalised anyway, so its numerator Σ e_k (n_k / w_k) serves; the view
 /// vector eye − p likewise; only points (for point lights) and colours are
 /// divided by Σ e_k / w_k. Along a row each is one add per sample.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy)]
 struct LaneTri {
     /// Per edge function k: its edge's start (x, y) and direction (dx, dy),
     /// fixed point: e_k = dx·(sy − y) − dy·(sx − x).
     start: [[i64; 2]; 3],
     dir: [[i64; 2]; 3],
-    /// `weight[q][k]`: W_k of quantity q.
-    weight: [[f32; 3]; QUANTITIES],
-    /// Each quantity's change one sample right.
-    step: [f32; QUANTITIES],
+    /// `weight[g][k]`: W_k of the quantities of group g.
+    weight: [[F4; 3]; GROUPS],
+    /// Each quantity's change one sample right, by group.
+    step: [F4; GROUPS],
+}
+
+impl Default for LaneTri {
+    fn default() -> LaneTri {
+        LaneTri {
+            start: [[0; 2]; 3],
+            dir: [[0; 2]; 3],
+            weight: [[F4::zero(); 3]; GROUPS],
+            step: [F4::zero(); GROUPS],
+        }
+    }
+}
+
+/// Quantity `q` of `groups` in all four lanes.
+#[inline(always)]
+fn quantity(groups: &[F4; GROUPS], q: usize) -> F4 {
+    groups[q / 4].broadcast(q % 4)
+}
+
+/// Scalars by quantity, packed four to a group.
+fn groups(v: [f32; QUANTITIES]) -> [F4; GROUPS] {
+    let at = |q: usize| v.get(q).copied().unwrap_or(0.0);
+    [0, 1, 2].map(|g| F4::new(at(4 * g), at(4 * g + 1), at(4 * g + 2), at(4 * g + 3)))
 }
 
 impl LaneTri {
@@ -476,44 +501,41 @@ impl LaneTri {
             }
         };
         let eye = Vec3::from_array(params.eye);
+        // `weight[k][q]`: W_k of quantity q.
+        let mut weight = [[0.0f32; QUANTITIES]; 3];
         for k in 0..3 {
             let f = iw[k] * scale;
             let n = normal[k] * f;
             let p = position[k];
             let q = if perspective { (eye - p) * f } else { p * f };
             let c = base[k] * f;
-            lt.weight[QN][k] = n.x;
-            lt.weight[QN + 1][k] = n.y;
-            lt.weight[QN + 2][k] = n.z;
-            lt.weight[QV][k] = q.x;
-            lt.weight[QV + 1][k] = q.y;
-            lt.weight[QV + 2][k] = q.z;
-            lt.weight[QS][k] = f;
-            lt.weight[QC][k] = c.x;
-            lt.weight[QC + 1][k] = c.y;
-            lt.weight[QC + 2][k] = c.z;
+            weight[k][QN..QN + 3].copy_from_slice(&n.to_array());
+            weight[k][QV..QV + 3].copy_from_slice(&q.to_array());
+            weight[k][QS] = f;
+            weight[k][QC..QC + 3].copy_from_slice(&c.to_array());
         }
         let one = 256i64;
         let de = [0, 1, 2].map(|k| (-lt.dir[k][1] * one) as f32);
-        for q in 0..QUANTITIES {
-            let w = lt.weight[q];
-            lt.step[q] = de[0] * w[0] + de[1] * w[1] + de[2] * w[2];
-        }
+        let step = std::array::from_fn(|q| {
+            de[0] * weight[0][q] + de[1] * weight[1][q] + de[2] * weight[2][q]
+        });
+        let packed = weight.map(groups);
+        lt.weight = std::array::from_fn(|g| [0, 1, 2].map(|k| packed[k][g]));
+        lt.step = groups(step);
         lt
     }
 
-    /// Every quantity at the sample centre (`sx`, `sy`) (fixed point).
+    /// Every quantity at the sample centre (`sx`, `sy`) (fixed point), by
+    /// group: the same sums as lane-by-lane scalars, three groups at a time
+    /// (bunny 500² `shade` 8.6 → 8.2 M wasm fuel).
     #[inline(always)]
-    fn at(&self, sx: i64, sy: i64) -> [f32; QUANTITIES] {
+    fn at(&self, sx: i64, sy: i64) -> [F4; GROUPS] {
         let e = [0, 1, 2].map(|k| {
             let ([x, y], [dx, dy]) = (self.start[k], self.dir[k]);
-            (dx * (sy - y) - dy * (sx - x)) as f32
+            F4::splat((dx * (sy - y) - dy * (sx - x)) as f32)
         });
-        let mut out = [0.0; QUANTITIES];
-        for (o, w) in out.iter_mut().zip(&self.weight) {
-            *o = e[0] * w[0] + e[1] * w[1] + e[2] * w[2];
-        }
-        out
+        self.weight
+            .map(|w| e[0].mul(w[0]).add(e[1].mul(w[1])).add(e[2].mul(w[2])))
     }
 }
 
@@ -597,7 +619,10 @@ fn shade_lanes_tile<
     let [r, g, b] = out;
     let one = 256i64;
     let tw = tw as usize;
-    let mut cache: Vec<(u32, LaneTri)> = vec![(NONE, LaneTri::default()); LANE_CACHE];
+    // The ids apart from the data: all-ones and all-zero bytes, two
+    // memory fills where the (id, data) pairs were cloned slot by slot.
+    let mut cached = vec![NONE; LANE_CACHE];
+    let mut cache = vec![LaneTri::default(); LANE_CACHE];
     for y in 0..th as usize {
         let row = y * tw;
         let sy = (oy as i64 + y as i64) * one + one / 2;
@@ -609,14 +634,12 @@ fn shade_lanes_tile<
                 x = end;
                 continue;
             }
-            let slot = &mut cache[id as usize % LANE_CACHE];
-            if slot.0 != id {
-                *slot = (
-                    id,
-                    LaneTri::new(setup, surface, ctx.params, id as usize, PERSPECTIVE),
-                );
+            let slot = id as usize % LANE_CACHE;
+            if cached[slot] != id {
+                cached[slot] = id;
+                cache[slot] = LaneTri::new(setup, surface, ctx.params, id as usize, PERSPECTIVE);
             }
-            let tri = &slot.1;
+            let tri = &cache[slot];
             let start = tri.at((ox as i64 + x as i64) * one + one / 2, sy);
             // The run's samples, and the chunk reach of the row.
             let (lo, hi) = (row + x, row + end);
@@ -647,8 +670,8 @@ fn shade_lanes_run<
     const ONE: bool,
 >(
     ctx: &LaneRun,
-    start: &[f32; QUANTITIES],
-    step: &[f32; QUANTITIES],
+    start: &[F4; GROUPS],
+    step: &[F4; GROUPS],
     out: [&mut [f32]; 3],
     lo: usize,
     hi: usize,
@@ -657,7 +680,7 @@ fn shade_lanes_run<
     let [r, g, b] = out;
     let lights = ctx.lights;
     let material = ctx.params.material;
-    let line = |q: usize, i: F4| F4::splat(start[q]).add(F4::splat(step[q]).mul(i));
+    let line = |q: usize, i: F4| quantity(start, q).add(quantity(step, q).mul(i));
     let offsets = F4::new(0.0, 1.0, 2.0, 3.0);
     // A run has a sample at least (lo < hi): tested at the end.
     let mut at = lo;
