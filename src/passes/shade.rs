@@ -449,20 +449,24 @@ impl LaneTri {
     /// Not inlined into the tile loop: in the plugin that one big function
     /// cost far more than the two apart (wasmi copies between its many live
     /// values): bunny 500² `shade` 20.1 → 14.4 M fuel.
+    /// Without colours from the file and point lights (`COLORS`, `POINTS`)
+    /// no quantity divided by the perspective weight is read: the weight
+    /// and the colours are left at zero and the file's colours not looked up
+    /// (bunny 500²: 2,550 of these a render; its render of a cached model
+    /// 20.04 → 19.70 M fuel).
     #[inline(never)]
-    fn new(
+    fn new<const PERSPECTIVE: bool, const COLORS: bool, const POINTS: bool>(
         setup: &Setup,
         surface: &Surface,
         params: &Lighting,
         sub: usize,
-        perspective: bool,
     ) -> LaneTri {
         let (t, normal, position) = corners(setup, surface, params, sub);
-        let base = surface
-            .corner_colors(t)
-            .map_or([Vec3::from_array(params.base); 3], |(c, _)| {
-                c.map(Vec3::from_array)
-            });
+        let weighted = COLORS || POINTS;
+        let base = match weighted.then(|| surface.corner_colors(t)).flatten() {
+            Some((c, _)) => c.map(Vec3::from_array),
+            None => [Vec3::from_array(params.base); 3],
+        };
         let (x, y) = (setup.xs[sub], setup.ys[sub]);
         let mut lt = LaneTri::default();
         for (k, (i, j)) in [(1usize, 2usize), (2, 0), (0, 1)].into_iter().enumerate() {
@@ -507,12 +511,13 @@ impl LaneTri {
             let f = iw[k] * scale;
             let n = normal[k] * f;
             let p = position[k];
-            let q = if perspective { (eye - p) * f } else { p * f };
-            let c = base[k] * f;
+            let q = if PERSPECTIVE { (eye - p) * f } else { p * f };
             weight[k][QN..QN + 3].copy_from_slice(&n.to_array());
             weight[k][QV..QV + 3].copy_from_slice(&q.to_array());
-            weight[k][QS] = f;
-            weight[k][QC..QC + 3].copy_from_slice(&c.to_array());
+            if weighted {
+                weight[k][QS] = f;
+                weight[k][QC..QC + 3].copy_from_slice(&(base[k] * f).to_array());
+            }
         }
         let one = 256i64;
         let de = [0, 1, 2].map(|k| (-lt.dir[k][1] * one) as f32);
@@ -637,7 +642,12 @@ fn shade_lanes_tile<
             let slot = id as usize % LANE_CACHE;
             if cached[slot] != id {
                 cached[slot] = id;
-                cache[slot] = LaneTri::new(setup, surface, ctx.params, id as usize, PERSPECTIVE);
+                cache[slot] = LaneTri::new::<PERSPECTIVE, COLORS, POINTS>(
+                    setup,
+                    surface,
+                    ctx.params,
+                    id as usize,
+                );
             }
             let tri = &cache[slot];
             let start = tri.at((ox as i64 + x as i64) * one + one / 2, sy);
