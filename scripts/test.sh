@@ -14,6 +14,8 @@ fi
 
 echo "== cargo test"
 cargo test --all-targets
+echo "== the plugin's own unit tests (src/plugin.rs), natively"
+cargo test --lib --no-default-features --features typst-plugin plugin::
 
 echo "== Typst integration tests"
 # PyPI typst 0.14.2 embeds Typst 0.14.0, older than the package's minimum

@@ -151,17 +151,24 @@ impl MeshCache {
     }
 }
 
-/// `a == b`, eight bytes at a time: the slice comparison compiles to a
-/// byte-wise `memcmp` in wasm, 450 M fuel to recognise a cached 50 MB STL.
+/// `a == b`, 32 bytes a test: the slice comparison compiles to a
+/// byte-wise `memcmp` in wasm, 450 M fuel to recognise a cached 50 MB STL;
+/// eight bytes a test, the bunny's 206 KB took 0.21 M fuel a render, four
+/// words folded into one test 0.12 M.
 fn same_bytes(a: &[u8], b: &[u8]) -> bool {
     if a.len() != b.len() {
         return false;
     }
-    // `chunks_exact(8)` yields 8-byte chunks only, so the conversion holds.
-    let word = |c: &[u8]| <[u8; 8]>::try_from(c).map(u64::from_ne_bytes).unwrap_or(0);
-    let (a8, b8) = (a.chunks_exact(8), b.chunks_exact(8));
-    let tails_equal = a8.remainder() == b8.remainder();
-    tails_equal && a8.zip(b8).all(|(x, y)| word(x) == word(y))
+    // `chunks_exact(32)` yields 32-byte chunks only, so the conversions hold.
+    let word = |c: &[u8], k: usize| {
+        <[u8; 8]>::try_from(&c[8 * k..8 * k + 8]).map_or(0, u64::from_ne_bytes)
+    };
+    let (a32, b32) = (a.chunks_exact(32), b.chunks_exact(32));
+    let tails_equal = a32.remainder() == b32.remainder();
+    tails_equal
+        && a32
+            .zip(b32)
+            .all(|(x, y)| (0..4).fold(0, |d, k| d | (word(x, k) ^ word(y, k))) == 0)
 }
 
 /// The memory of a mesh's arrays.
@@ -251,6 +258,25 @@ fn encode(output: Output) -> Vec<u8> {
             out.extend_from_slice(TAG_SVG);
             out.extend_from_slice(svg.as_bytes());
             out
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::same_bytes;
+
+    #[test]
+    fn same_bytes_finds_every_difference() {
+        for len in [0usize, 1, 7, 8, 31, 32, 33, 64, 100] {
+            let a: Vec<u8> = (0..len).map(|i| (i * 37 % 251) as u8).collect();
+            assert!(same_bytes(&a, &a.clone()), "{len} bytes");
+            for at in 0..len {
+                let mut b = a.clone();
+                b[at] ^= 0x10;
+                assert!(!same_bytes(&a, &b), "{len} bytes, byte {at} differs");
+            }
+            assert!(!same_bytes(&a, &a[..len.saturating_sub(1)]) || len == 0);
         }
     }
 }
