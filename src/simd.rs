@@ -134,6 +134,34 @@ mod imp {
                 f32x4_extract_lane::<3>(self.0),
             ]
         }
+        /// The four bytes as lanes (0..=255).
+        #[inline(always)]
+        pub fn from_bytes(p: [u8; 4]) -> F4 {
+            let v = u32x4_splat(u32::from_le_bytes(p));
+            F4(f32x4_convert_u32x4(u32x4_extend_low_u16x8(
+                u16x8_extend_low_u8x16(v),
+            )))
+        }
+        /// Each lane `as u8` (truncated, NaN and negatives 0), for lanes
+        /// below 32768: the two saturating narrows read signed halves.
+        #[inline(always)]
+        pub fn to_bytes(self) -> [u8; 4] {
+            let i = u32x4_trunc_sat_f32x4(self.0);
+            let h = u16x8_narrow_i32x4(i, i);
+            u32x4_extract_lane::<0>(u8x16_narrow_i16x8(h, h)).to_le_bytes()
+        }
+        /// Lanes picked from `self` (0..4) and `o` (4..8).
+        #[inline(always)]
+        pub fn shuffle<const A: usize, const B: usize, const C: usize, const D: usize>(
+            self,
+            o: F4,
+        ) -> F4 {
+            F4(i32x4_shuffle::<A, B, C, D>(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F4 {
+            F4(f32x4_abs(self.0))
+        }
     }
 
     impl U4 {
@@ -370,6 +398,26 @@ mod imp {
         pub fn lanes(self) -> [f32; 4] {
             self.0
         }
+        #[inline(always)]
+        pub fn from_bytes(p: [u8; 4]) -> F4 {
+            F4(map(p, |b| b as f32))
+        }
+        #[inline(always)]
+        pub fn to_bytes(self) -> [u8; 4] {
+            map(self.0, |x| x as u8)
+        }
+        #[inline(always)]
+        pub fn shuffle<const A: usize, const B: usize, const C: usize, const D: usize>(
+            self,
+            o: F4,
+        ) -> F4 {
+            let l = |k: usize| if k < 4 { self.0[k] } else { o.0[k - 4] };
+            F4([l(A), l(B), l(C), l(D)])
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F4 {
+            F4(map(self.0, f32::abs))
+        }
     }
 
     impl U4 {
@@ -545,6 +593,29 @@ mod tests {
         assert_eq!(
             U4::new(1, 2, 3, u32::MAX).to_f32().lanes(),
             [1.0, 2.0, 3.0, 4294967296.0]
+        );
+    }
+
+    #[test]
+    fn bytes_convert_both_ways_as_scalars_do() {
+        assert_eq!(
+            F4::from_bytes([0, 7, 128, 255]).lanes(),
+            [0.0, 7.0, 128.0, 255.0]
+        );
+        let xs = [
+            -3.0, -0.5, 0.0, 0.49, 0.5, 1.99, 127.5, 254.9, 255.0, 255.5, 256.0, 300.0, 32767.0,
+        ];
+        for x in xs.into_iter().chain([f32::NAN, f32::NEG_INFINITY]) {
+            let got = F4::new(x, 1.0, x, 2.0).to_bytes();
+            assert_eq!(got, [x as u8, 1, x as u8, 2], "{x}");
+        }
+        let a = F4::new(1.0, 2.0, 3.0, 4.0);
+        let b = F4::new(5.0, 6.0, 7.0, 8.0);
+        assert_eq!(a.shuffle::<3, 3, 0, 4>(b).lanes(), [4.0, 4.0, 1.0, 5.0]);
+        assert_eq!(a.shuffle::<7, 6, 5, 1>(b).lanes(), [8.0, 7.0, 6.0, 2.0]);
+        assert_eq!(
+            F4::new(-1.0, 0.0, -0.0, 2.0).abs().bits().lanes(),
+            [1f32, 0.0, 0.0, 2.0].map(f32::to_bits)
         );
     }
 

@@ -329,11 +329,10 @@ impl Image<'_> {
     }
 
     /// The filtered pixel (x, y), anywhere in the frame: neighbours clamped
-    /// to it. The frame's border pixels take this path.
+    /// to it. The definition of the filter, pixel by pixel in plain scalars
+    /// (the frame's border pixels take this path; the tests hold every
+    /// other path to it).
     fn filter(&self, x: i32, y: i32) -> [u8; 4] {
-        if x > 0 && y > 0 && x < self.w - 1 && y < self.h - 1 {
-            return self.filter_inside(x, y);
-        }
         let l = |dx: i32, dy: i32| self.luma(x + dx, y + dy);
         let nb = [
             [l(-1, -1), l(0, -1), l(1, -1)],
@@ -369,9 +368,17 @@ impl Image<'_> {
             let r = &l[i - 1..i + 2];
             [r[0], r[1], r[2]]
         };
-        let Some(edge) = Edge::new([row(c - w), row(c), row(c + w)]) else {
-            return self.pixel(c);
-        };
+        match Edge::new([row(c - w), row(c), row(c + w)]) {
+            Some(edge) => self.finish(x, y, c, &edge),
+            None => self.pixel(c),
+        }
+    }
+
+    /// The filtered pixel (x, y) (index `c`), with eight neighbours in the
+    /// frame, given its edge: the walk and the blend.
+    #[inline(always)]
+    fn finish(&self, x: i32, y: i32, c: usize, edge: &Edge) -> [u8; 4] {
+        let (w, l) = (self.w as usize, self.luma);
         let (_, _, ox, oy) = edge.directions();
         let across = (c as isize + (oy * self.w + ox) as isize) as usize;
         const R: usize = REACH as usize;
@@ -401,7 +408,7 @@ impl Image<'_> {
             })
         };
         match edge.offset(ends) {
-            Some(t) => blend_premultiplied(self.pixel(c), self.pixel(across), t),
+            Some(t) => blend4(self.pixel(c), self.pixel(across), t),
             None => self.pixel(c),
         }
     }
@@ -559,6 +566,26 @@ fn blend_premultiplied(a: [u8; 4], b: [u8; 4], t: f32) -> [u8; 4] {
     }
     out[3] = (alpha + 0.5).clamp(0.0, 255.0) as u8;
     out
+}
+
+/// [`blend_premultiplied`] in lanes, the alpha lane computed like the
+/// colours' (`aa + (ba − aa)·t` is `pa + (pb − pa)·t` with the alpha lane
+/// weighted by 1): the same bytes, from about a third of the instructions.
+#[inline(always)]
+fn blend4(a: [u8; 4], b: [u8; 4], t: f32) -> [u8; 4] {
+    let one = F4::splat(1.0);
+    let (a, b) = (F4::from_bytes(a), F4::from_bytes(b));
+    let pa = a.mul(a.shuffle::<3, 3, 3, 4>(one));
+    let pb = b.mul(b.shuffle::<3, 3, 3, 4>(one));
+    let mix = pa.add(pb.sub(pa).mul(F4::splat(t)));
+    if mix.lanes()[3] <= 0.0 {
+        return [0, 0, 0, 0];
+    }
+    mix.div(mix.shuffle::<3, 3, 3, 4>(one))
+        .add(F4::splat(0.5))
+        .max(F4::zero())
+        .min(F4::splat(255.0))
+        .to_bytes()
 }
 
 #[cfg(test)]
@@ -727,6 +754,30 @@ mod tests {
         for (k, x) in [3usize, 4, 31, 64, 65, 69].into_iter().enumerate() {
             luma[x] = k as f32;
             img(&luma);
+        }
+    }
+
+    #[test]
+    fn blending_in_lanes_gives_the_scalar_bytes() {
+        // Every alpha pair on a grid of colours and blend factors.
+        let mut seed = 1u32;
+        let mut byte = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 24) as u8
+        };
+        for aa in 0..=255u8 {
+            for ba in (0..=255u8).step_by(3) {
+                let a = [byte(), byte(), byte(), aa];
+                let b = [byte(), byte(), byte(), ba];
+                for k in 0..=20 {
+                    let t = k as f32 / 20.0 * byte() as f32 / 255.0;
+                    assert_eq!(
+                        blend4(a, b, t),
+                        blend_premultiplied(a, b, t),
+                        "{a:?} {b:?} {t}"
+                    );
+                }
+            }
         }
     }
 
