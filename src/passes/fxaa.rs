@@ -139,12 +139,16 @@ pub fn add(
             // Most pixels are not on an edge: visit the set bits only.
             // Testing byte flags eight at a time cost 1.9 M of the default
             // bunny's 6.8 M FXAA fuel.
+            // The edge pixels go by the four-pixel groups of the edge test,
+            // each group's edge decisions made in lanes (2.4 edge pixels a
+            // group on the default bunny, 2.7 with the curvature colours:
+            // FXAA 3.541 → 3.440 M fuel, curvature 6.743 → 5.987 M).
             let mut edges = img.find_edges(a, b, py);
             while edges != 0 {
-                let px = a + edges.trailing_zeros() as i32;
-                edges &= edges - 1;
-                let o = (px - x0) as usize * 4;
-                row[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
+                let k = edges.trailing_zeros() & !3;
+                let lanes = (edges >> k) as u32 & 15;
+                edges &= !(15u64 << k);
+                img.filter_group(row, x0, a + k as i32, py, lanes);
             }
         }
         Ok(())
@@ -353,6 +357,108 @@ impl Image<'_> {
         }
     }
 
+    /// Filter the pixels `gx + j` of row `y` (`row` its tile part, from
+    /// `x0`) for the set bits j of `lanes`, edge pixels with eight
+    /// neighbours in the frame: the group's [`Edge`]s from [`edges4`](Self::edges4).
+    #[inline(always)]
+    fn filter_group(&self, row: &mut [u8], x0: i32, gx: i32, y: i32, mut lanes: u32) {
+        let c = (y * self.w + gx) as usize;
+        let put = |row: &mut [u8], j: u32, p: [u8; 4]| {
+            let o = (gx + j as i32 - x0) as usize * 4;
+            if let Some(d) = row.get_mut(o..o + 4) {
+                d.copy_from_slice(&p);
+            }
+        };
+        let Some(e) = self.edges4(c) else {
+            // The group's window leaves the luma plane (its last pixels).
+            while lanes != 0 {
+                let j = lanes.trailing_zeros();
+                lanes &= lanes - 1;
+                put(row, j, self.filter_inside(gx + j as i32, y));
+            }
+            return;
+        };
+        while lanes != 0 {
+            let j = lanes.trailing_zeros();
+            lanes &= lanes - 1;
+            let bit = |m: u32| m >> j & 1 != 0;
+            let k = j as usize & 3;
+            let edge = Edge {
+                horizontal: bit(e.horizontal),
+                step: if bit(e.back) { -1 } else { 1 },
+                luma: e.luma[k],
+                gradient: e.gradient[k],
+                below: bit(e.below),
+                sub: e.sub[k],
+            };
+            put(row, j, self.finish(gx + j as i32, y, c + k, &edge));
+        }
+    }
+
+    /// [`Edge::new`] of the four pixels from index `c` in lanes (the
+    /// decisions of those without the contrast are meaningless), or None
+    /// when their 3 × 6 window is not all in the plane.
+    #[inline(always)]
+    fn edges4(&self, c: usize) -> Option<Edges4> {
+        let (w, l) = (self.w as usize, self.luma);
+        let win =
+            |i: usize| -> Option<&[f32; 6]> { l.get(i.checked_sub(1)?..i + 5)?.try_into().ok() };
+        let three = |r: &[f32; 6]| {
+            let [a, b, c, d, e, f] = *r;
+            [
+                F4::new(a, b, c, d),
+                F4::new(b, c, d, e),
+                F4::new(c, d, e, f),
+            ]
+        };
+        let [nw, n, ne] = three(win(c.checked_sub(w)?)?);
+        let [wl, m, e] = three(win(c)?);
+        let [sw, s, se] = three(win(c + w)?);
+        // Scalar max(a, b) is `b.max(a)` in lanes, min likewise, to the bit.
+        let mx = |a: F4, b: F4| b.max(a);
+        let mn = |a: F4, b: F4| b.min(a);
+        let hi = mx(mx(mx(m, n), mx(s, e)), wl);
+        let lo = mn(mn(mn(m, n), mn(s, e)), wl);
+        let range = hi.sub(lo);
+        let two = F4::splat(2.0);
+        let avg = two
+            .mul(n.add(s).add(e).add(wl))
+            .add(nw)
+            .add(ne)
+            .add(sw)
+            .add(se)
+            .div(F4::splat(12.0));
+        let sub = avg
+            .sub(m)
+            .abs()
+            .div(range)
+            .max(F4::zero())
+            .min(F4::splat(1.0));
+        let sub = F4::splat(-2.0)
+            .mul(sub)
+            .add(F4::splat(3.0))
+            .mul(sub)
+            .mul(sub);
+        let sub = sub.mul(sub).mul(F4::splat(SUBPIXEL));
+        let d2 = |a: F4, b: F4, c: F4| a.add(b).sub(two.mul(c)).abs();
+        let horiz = d2(nw, sw, wl).add(two.mul(d2(n, s, m))).add(d2(ne, se, e));
+        let vert = d2(nw, ne, n).add(two.mul(d2(wl, e, m))).add(d2(sw, se, s));
+        let horizontal = horiz.ge(vert);
+        let l1 = horizontal.select_f(n, wl);
+        let l2 = horizontal.select_f(s, e);
+        let (g1, g2) = (l1.sub(m).abs(), l2.sub(m).abs());
+        let back = g1.ge(g2);
+        let luma = F4::splat(0.5).mul(m.add(back.select_f(l1, l2)));
+        Some(Edges4 {
+            horizontal: horizontal.bitmask(),
+            back: back.bitmask(),
+            below: m.lt(luma).bitmask(),
+            luma: luma.lanes(),
+            gradient: mx(g1, g2).mul(F4::splat(0.25)).lanes(),
+            sub: sub.lanes(),
+        })
+    }
+
     /// [`filter`](Self::filter) of an edge pixel with its eight neighbours in
     /// the frame: no clamping, each neighbour row one bounds check, and walks
     /// that stay inside the frame index the luma plane directly (clamping
@@ -431,6 +537,17 @@ fn contrast(m: f32, n: f32, s: f32, e: f32, w: f32) -> (bool, f32, f32) {
     let hi = max(max(max(m, n), max(s, e)), w);
     let lo = min(min(min(m, n), min(s, e)), w);
     (hi - lo >= max(EDGE_MIN, hi * EDGE_REL), hi, lo)
+}
+
+/// [`Edge`]'s fields of four neighbouring pixels, the flags as bits.
+struct Edges4 {
+    horizontal: u32,
+    /// Step −1 (the neighbour across is above or left).
+    back: u32,
+    below: u32,
+    luma: [f32; 4],
+    gradient: [f32; 4],
+    sub: [f32; 4],
 }
 
 /// What FXAA decides about an edge pixel from its 3×3 neighbourhood before
@@ -570,7 +687,9 @@ fn blend_premultiplied(a: [u8; 4], b: [u8; 4], t: f32) -> [u8; 4] {
 
 /// [`blend_premultiplied`] in lanes, the alpha lane computed like the
 /// colours' (`aa + (ba − aa)·t` is `pa + (pb − pa)·t` with the alpha lane
-/// weighted by 1): the same bytes, from about a third of the instructions.
+/// weighted by 1): the same bytes, from about a third of the instructions
+/// (FXAA on the default bunny 500² 3.735 → 3.541 M fuel, with
+/// `color_map: "curvature"` 7.315 → 6.743 M).
 #[inline(always)]
 fn blend4(a: [u8; 4], b: [u8; 4], t: f32) -> [u8; 4] {
     let one = F4::splat(1.0);
