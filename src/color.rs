@@ -141,15 +141,13 @@ impl SrgbEncoder {
     /// of its lane: the bucket shift and the threshold compare in lanes, the
     /// table read per lane (wasm has no gather). For resolve's
     /// four-pixel groups; encoding is 2.2 M of the default bunny's 3.8 M
-    /// resolve fuel.
+    /// resolve fuel. The entries' addresses computed in lanes
+    /// ([`U4::lookup_high16`]): bunny resolve 500² 2.260 → 2.053 M fuel,
+    /// 2000² 33.65 → 30.40 M.
     #[inline(always)]
     pub fn encode4(&self, x: F4) -> U4 {
         let bits = x.bits();
-        let e = bits
-            .shr(BUCKET_SHIFT)
-            .lanes()
-            .map(|b| self.entries[b as usize & (BUCKETS - 1)]);
-        let e = U4::new(e[0], e[1], e[2], e[3]);
+        let e = bits.lookup_high16(&self.entries);
         let low = bits.and(U4::splat(NEVER - 1));
         // A true compare is all ones, −1: subtracting adds the one.
         e.shr(24).sub(low.ge(e.and(U4::splat(2 * NEVER - 1))))

@@ -221,6 +221,28 @@ mod imp {
         pub fn ge(self, o: U4) -> U4 {
             U4(u32x4_ge(self.0, o.0))
         }
+        /// `table[lane >> 16]` per lane. The lanes become the entries'
+        /// addresses in lanes (shift, mask, add the table's: three
+        /// instructions for four), so each lane is an extract and a lane
+        /// load, not an extract, a shift, an add and a lane load.
+        #[inline(always)]
+        pub fn lookup_high16(self, table: &[u32; 1 << 16]) -> U4 {
+            let at = u32x4_add(
+                v128_and(u32x4_shr(self.0, 14), u32x4_splat(0x3_fffc)),
+                u32x4_splat(table.as_ptr() as u32),
+            );
+            let p = |a: u32| a as usize as *const u32;
+            // SAFETY: each address is the table's start plus 4 × (an index
+            // below 1 << 16): an entry of `table`, 4 readable bytes (lane
+            // loads need no alignment).
+            #[allow(unsafe_code)]
+            unsafe {
+                let v = v128_load32_zero(p(u32x4_extract_lane::<0>(at)));
+                let v = v128_load32_lane::<1>(v, p(u32x4_extract_lane::<1>(at)));
+                let v = v128_load32_lane::<2>(v, p(u32x4_extract_lane::<2>(at)));
+                U4(v128_load32_lane::<3>(v, p(u32x4_extract_lane::<3>(at))))
+            }
+        }
         /// The lanes as 16 little-endian bytes: one `v128.store` instead of
         /// four lane extracts and four stores.
         #[inline(always)]
@@ -468,6 +490,10 @@ mod imp {
         #[inline(always)]
         pub fn ge(self, o: U4) -> U4 {
             U4(zip(self.0, o.0, |a, b| mask(a >= b)))
+        }
+        #[inline(always)]
+        pub fn lookup_high16(self, table: &[u32; 1 << 16]) -> U4 {
+            U4(map(self.0, |x| table[(x >> 16) as usize]))
         }
         #[inline(always)]
         pub fn store_bytes(self, d: &mut [u8; 16]) {
