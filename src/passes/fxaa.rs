@@ -141,8 +141,9 @@ pub fn add(
             // bunny's 6.8 M FXAA fuel.
             // The edge pixels go by the four-pixel groups of the edge test,
             // each group's edge decisions made in lanes (2.4 edge pixels a
-            // group on the default bunny, 2.7 with the curvature colours:
-            // FXAA 3.541 → 3.440 M fuel, curvature 6.743 → 5.987 M).
+            // group on the default bunny at 500² and 2000², 2.7 with the
+            // curvature colours: FXAA 3.541 → 3.263 M fuel, 2000² 29.61 →
+            // 28.58 M, curvature 6.743 → 5.845 M).
             let mut edges = img.find_edges(a, b, py);
             while edges != 0 {
                 let k = edges.trailing_zeros() & !3;
@@ -359,8 +360,13 @@ impl Image<'_> {
 
     /// Filter the pixels `gx + j` of row `y` (`row` its tile part, from
     /// `x0`) for the set bits j of `lanes`, edge pixels with eight
-    /// neighbours in the frame: the group's [`Edge`]s from [`edges4`](Self::edges4).
-    #[inline(always)]
+    /// neighbours in the frame: the group's [`Edge`]s from [`edges4`](Self::edges4)
+    /// when it has two edge pixels or more, a lone one's by itself (all in
+    /// lanes: default bunny 500² FXAA 3.328 vs 3.263 M fuel, 2000² 28.83
+    /// vs 28.58 M, curvature 6.023 vs 5.845 M). Not inlined into the scan:
+    /// inlined, it cost the 2000² render's FXAA 31.93 M fuel instead of 28.58 M
+    /// (500² 3.430 M instead of 3.263 M, curvature 5.997 M instead of 5.845 M).
+    #[inline(never)]
     fn filter_group(&self, row: &mut [u8], x0: i32, gx: i32, y: i32, mut lanes: u32) {
         let c = (y * self.w + gx) as usize;
         let put = |row: &mut [u8], j: u32, p: [u8; 4]| {
@@ -369,8 +375,14 @@ impl Image<'_> {
                 d.copy_from_slice(&p);
             }
         };
-        let Some(e) = self.edges4(c) else {
-            // The group's window leaves the luma plane (its last pixels).
+        let e = if lanes & (lanes - 1) != 0 {
+            self.edges4(c)
+        } else {
+            None
+        };
+        let Some(e) = e else {
+            // One edge pixel, or the group's window leaves the luma plane
+            // (its last pixels).
             while lanes != 0 {
                 let j = lanes.trailing_zeros();
                 lanes &= lanes - 1;
