@@ -284,19 +284,23 @@ impl Image<'_> {
         let l = self.luma;
         let (mid, left, right) = (&l[c..c + n], &l[c - 1..c - 1 + n], &l[c + 1..c + 1 + n]);
         let (up, down) = (&l[c - w..c - w + n], &l[c + w..c + w + n]);
-        let quad = |s: &[f32], k: usize| <&[f32; 4]>::try_from(&s[k..k + 4]).map(F4::load);
+        let quad = |s: &[f32]| <&[f32; 4]>::try_from(s).map(F4::load);
         let (edge_min, edge_rel) = (F4::splat(EDGE_MIN), F4::splat(EDGE_REL));
         let mut edges = 0u64;
         let groups = n / 4;
-        for g in 0..groups {
+        // The five rows' groups zipped: one bound a group, not five
+        // (FXAA 500² 3.263 → 3.249 M fuel, 2000² 28.58 → 28.27 M).
+        let rows = mid
+            .chunks_exact(4)
+            .zip(up.chunks_exact(4))
+            .zip(down.chunks_exact(4))
+            .zip(right.chunks_exact(4))
+            .zip(left.chunks_exact(4));
+        for (g, ((((m, nn), s), e), wl)) in rows.enumerate() {
             let k = g * 4;
-            let (Ok(m), Ok(nn), Ok(s), Ok(e), Ok(wl)) = (
-                quad(mid, k),
-                quad(up, k),
-                quad(down, k),
-                quad(right, k),
-                quad(left, k),
-            ) else {
+            let (Ok(m), Ok(nn), Ok(s), Ok(e), Ok(wl)) =
+                (quad(m), quad(nn), quad(s), quad(e), quad(wl))
+            else {
                 continue;
             };
             let hi = m.max(nn).max(s.max(e)).max(wl);
