@@ -120,17 +120,6 @@ mod imp {
         pub fn lt(self, o: F4) -> U4 {
             U4(f32x4_lt(self.0, o.0))
         }
-        /// Lane `l` (0–3, a constant where it is used) in all four lanes:
-        /// one shuffle.
-        #[inline(always)]
-        pub fn broadcast(self, l: usize) -> F4 {
-            F4(match l {
-                0 => i32x4_shuffle::<0, 0, 0, 0>(self.0, self.0),
-                1 => i32x4_shuffle::<1, 1, 1, 1>(self.0, self.0),
-                2 => i32x4_shuffle::<2, 2, 2, 2>(self.0, self.0),
-                _ => i32x4_shuffle::<3, 3, 3, 3>(self.0, self.0),
-            })
-        }
         /// The lanes' bit patterns.
         #[inline(always)]
         pub fn bits(self) -> U4 {
@@ -368,10 +357,6 @@ mod imp {
             *d = self.0;
         }
         #[inline(always)]
-        pub fn broadcast(self, l: usize) -> F4 {
-            F4([self.0[l & 3]; 4])
-        }
-        #[inline(always)]
         pub fn add(self, o: F4) -> F4 {
             F4(zip(self.0, o.0, |a, b| a + b))
         }
@@ -569,6 +554,18 @@ impl U4 {
 }
 
 impl F4 {
+    /// Lane `l` (0–3, a constant where it is used) in all four lanes:
+    /// one shuffle.
+    #[inline(always)]
+    pub fn broadcast(self, l: usize) -> F4 {
+        match l {
+            0 => self.shuffle::<0, 0, 0, 0>(self),
+            1 => self.shuffle::<1, 1, 1, 1>(self),
+            2 => self.shuffle::<2, 2, 2, 2>(self),
+            _ => self.shuffle::<3, 3, 3, 3>(self),
+        }
+    }
+
     #[inline(always)]
     pub fn zero() -> F4 {
         F4::splat(0.0)
