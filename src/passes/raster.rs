@@ -116,9 +116,37 @@ pub struct Setup {
     /// when there are none).
     pub translucent_start: Vec<u32>,
     pub translucent: Vec<u32>,
-    /// Sub-triangles known at setup to cover no sample: kept (ids stay
-    /// those of every other sub-triangle) but binned nowhere.
-    unbinned: Vec<u32>,
+    /// The sub-triangles being set up (see [`Setup::split`]).
+    pending: Vec<Pending>,
+}
+
+/// One sub-triangle's columns of [`Setup`] while the frame is set up, and
+/// the tiles it overlaps as [x0, x1, y0, y1] (see [`Setup::push`]).
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    xs: [i32; 3],
+    ys: [i32; 3],
+    depth: [f32; 3],
+    inv_w: [f32; 3],
+    source: u32,
+    clip_ref: u32,
+    rect: [u16; 4],
+    edge_mask: u8,
+}
+
+/// What the setup of every sub-triangle of a frame reads.
+struct Frame<'a> {
+    /// The frame in samples.
+    sw: u32,
+    sh: u32,
+    params: RasterParams,
+    layers: &'a Layers<'a>,
+    /// A tile's side in fixed point.
+    tile: i64,
+    /// Tiles across and down.
+    tiles: (usize, usize),
+    /// The bins' margin in fixed point.
+    pad: i64,
 }
 
 #[derive(Clone, Copy)]
@@ -198,10 +226,6 @@ impl Setup {
         // (callgrind), bunny 500² build 3.6 → 2.4 M wasm fuel.
         // (The clipper recomputes the clip-space positions it needs: same
         // product, same result.)
-        let to_clip = |i: u32| {
-            let p = mesh.positions[i as usize];
-            view_proj * Vec4::new(p[0], p[1], p[2], 1.0)
-        };
         let snapped: Vec<Snapped> = mesh
             .positions
             .iter()
@@ -216,82 +240,130 @@ impl Setup {
                 Snapped { code, ..s }
             })
             .collect();
+        let (tx, ty) = (frame.tiles_x() as usize, frame.tiles_y() as usize);
+        let f = Frame {
+            sw,
+            sh,
+            params,
+            layers: &layers,
+            tile: (TILE * frame.factor) as i64 * ONE,
+            tiles: (tx, ty),
+            pad: (layers.bin_margin.max(0.0) * ONE as f32).ceil() as i64,
+        };
         let mut s = Setup::default();
-        let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
-        let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
+        let mut scratch = (Vec::with_capacity(9), Vec::with_capacity(9));
+        // Culled without a call: the back faces of an opaque frame.
+        let cull_now = params.cull_backface && !layers.is_active();
+        // The loop keeps to what every triangle needs (its outcodes, area
+        // and facing); a kept one's setup and a clipped one's clipping are
+        // calls. wasmi charges a loop body's straight-line code on entry
+        // whichever way it branches, and the clipper's three clip-space
+        // products and polygon stores sat in it, so each of the bunny's
+        // 4968 triangles paid for them; its 2708 culled ones now stop
+        // after the area. (wasm-opt inlines `keep`, its one caller, back
+        // into an `if` arm, which is charged only when taken.) With the
+        // tile ranges taken from `push`'s box instead of again in `bin`:
+        // bunny 500² setup 2.18 → 2.09 M wasm fuel.
         for (t, tri) in mesh.indices.iter().enumerate() {
-            let v = tri.map(|i| snapped[i as usize]);
-            let (ka, kb, kc) = (v[0].code, v[1].code, v[2].code);
+            let [a, b, c] = tri.map(|i| &snapped[i as usize]);
+            let (ka, kb, kc) = (a.code, b.code, c.code);
             // Trivial reject: all three vertices outside one plane.
             if ka & kb & kc & FRUSTUM != 0 {
                 continue;
             }
-            if (ka | kb | kc) & NEEDS_CLIP == 0 {
-                s.push(t as u32, v, None, sw, sh, params, &layers);
+            if (ka | kb | kc) & NEEDS_CLIP != 0 {
+                s.clip(mesh, view_proj, t as u32, &f, &mut scratch);
                 continue;
             }
-            poly.clear();
-            poly.extend((0..3).map(|k| {
-                let mut b = [0.0; 3];
-                b[k] = 1.0;
-                ClipVert {
-                    p: to_clip(tri[k]),
-                    b,
-                }
-            }));
-            // Sutherland–Hodgman against z ≥ 0 and the guard band.
-            let planes: [fn(Vec4) -> f32; 5] = [
-                |p| p.z,
-                |p| GUARD * p.w - p.x,
-                |p| GUARD * p.w + p.x,
-                |p| GUARD * p.w - p.y,
-                |p| GUARD * p.w + p.y,
-            ];
-            for plane in planes {
-                clip_polygon(&poly, &mut tmp, plane);
-                std::mem::swap(&mut poly, &mut tmp);
-                if poly.len() < 3 {
-                    break;
-                }
-            }
-            if poly.len() < 3 {
+            let area = (b.x as i64 - a.x as i64) * (c.y as i64 - a.y as i64)
+                - (b.y as i64 - a.y as i64) * (c.x as i64 - a.x as i64);
+            // The back-face test of `push` (area > 0: the wound normal
+            // faces away), ahead of the call.
+            if area == 0 || (cull_now && (area > 0) != params.flip_winding) {
                 continue;
             }
-            let at = |v: ClipVert| snap(v.p, sw as f32, sh as f32);
-            for k in 1..poly.len() - 1 {
-                let v = [poly[0], poly[k], poly[k + 1]];
-                s.push(
-                    t as u32,
-                    v.map(at),
-                    Some(v.map(|v| v.b)),
-                    sw,
-                    sh,
-                    params,
-                    &layers,
-                );
-            }
+            s.keep(t as u32, [*a, *b, *c], area, &f);
         }
-        s.bin(frame, layers.bin_margin);
+        s.bin(tx, ty);
         s
     }
 
+    /// [`Setup::push`] of a triangle inside the guard band (out of line:
+    /// see the loop in [`Setup::layered`]).
+    #[inline(never)]
+    fn keep(&mut self, source: u32, v: [Snapped; 3], area: i64, f: &Frame) {
+        self.push(source, v, area, None, f);
+    }
+
+    /// Clip original triangle `t` against the near plane and the guard
+    /// band, then push the fan of sub-triangles that remains (out of line:
+    /// few triangles need it).
+    #[inline(never)]
+    fn clip(
+        &mut self,
+        mesh: &Mesh,
+        view_proj: Mat4,
+        t: u32,
+        f: &Frame,
+        (poly, tmp): &mut (Vec<ClipVert>, Vec<ClipVert>),
+    ) {
+        let tri = mesh.indices[t as usize];
+        let to_clip = |i: u32| {
+            let p = mesh.positions[i as usize];
+            view_proj * Vec4::new(p[0], p[1], p[2], 1.0)
+        };
+        poly.clear();
+        poly.extend((0..3).map(|k| {
+            let mut b = [0.0; 3];
+            b[k] = 1.0;
+            ClipVert {
+                p: to_clip(tri[k]),
+                b,
+            }
+        }));
+        // Sutherland–Hodgman against z ≥ 0 and the guard band.
+        let planes: [fn(Vec4) -> f32; 5] = [
+            |p| p.z,
+            |p| GUARD * p.w - p.x,
+            |p| GUARD * p.w + p.x,
+            |p| GUARD * p.w - p.y,
+            |p| GUARD * p.w + p.y,
+        ];
+        for plane in planes {
+            clip_polygon(poly, tmp, plane);
+            std::mem::swap(poly, tmp);
+            if poly.len() < 3 {
+                return;
+            }
+        }
+        let at = |v: ClipVert| snap(v.p, f.sw as f32, f.sh as f32);
+        for k in 1..poly.len() - 1 {
+            let v = [poly[0], poly[k], poly[k + 1]].map(|v| (at(v), v.b));
+            let [a, b, c] = v.map(|(s, _)| s);
+            let area = (b.x as i64 - a.x as i64) * (c.y as i64 - a.y as i64)
+                - (b.y as i64 - a.y as i64) * (c.x as i64 - a.x as i64);
+            self.push(t, [a, b, c], area, Some(v.map(|(_, b)| b)), f);
+        }
+    }
+
     /// Add one sub-triangle of original triangle `source`, unless it covers
-    /// nothing, faces away when culled or is fully transparent. `bary`: its
-    /// vertices' barycentric coordinates in the original triangle when it
-    /// was made by clipping (`None`: the original's vertices in order).
-    #[allow(clippy::too_many_arguments)]
+    /// nothing, faces away when culled or is fully transparent. `area`:
+    /// twice its signed area ([`Setup::layered`]). `bary`: its vertices'
+    /// barycentric coordinates in the original triangle when it was made
+    /// by clipping (`None`: the original's vertices in order).
     #[inline(always)]
     fn push(
         &mut self,
         source: u32,
         v: [Snapped; 3],
+        area: i64,
         bary: Option<[[f32; 3]; 3]>,
-        sw: u32,
-        sh: u32,
-        params: RasterParams,
-        layers: &Layers,
+        f: &Frame,
     ) {
+        let (sw, sh, params, layers) = (f.sw, f.sh, f.params, f.layers);
         let [v0, v1, v2] = v;
+        let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
+        let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
         // A triangle whose bounding box holds no sample centre of the
         // frame covers nothing: dropped before its depth plane and bins.
         // Most of a 1M-triangle mesh at 500² is such slivers and specks:
@@ -301,8 +373,6 @@ impl Setup {
         let half = ONE / 2;
         let mut single = None;
         if layers.bin_margin == 0.0 {
-            let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
-            let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
             let first = |v: i32| ((v as i64 - half + ONE - 1) >> SUBPIXEL_BITS).max(0);
             let last = |v: i32, n: u32| ((v as i64 - half) >> SUBPIXEL_BITS).min(n as i64 - 1);
             let (fx, lx, fy, ly) = (first(x0), last(x1, sw), first(y0), last(y1, sh));
@@ -318,8 +388,6 @@ impl Setup {
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
         // negative area here.
-        let area = (v1.x as i64 - v0.x as i64) * (v2.y as i64 - v0.y as i64)
-            - (v1.y as i64 - v0.y as i64) * (v2.x as i64 - v0.x as i64);
         if area == 0 {
             return;
         }
@@ -360,6 +428,25 @@ impl Setup {
         let dzdx = (uz * vy - vz * uy) / det;
         let dzdy = (vz * ux - uz * vx) / det;
         let c = p0.2 - dzdx * p0.0 - dzdy * p0.1;
+        // The tiles its box (widened by the bins' margin) overlaps, as
+        // [x0, x1, y0, y1] (inclusive; x0 > x1 when none): 8 bytes a
+        // sub-triangle instead of an Option of four usizes. From the box
+        // above rather than again from `xs` and `ys` in `bin`.
+        let range = |lo: i32, hi: i32, n: usize, max: u32| {
+            let lo = (lo as i64 - f.pad).max(0);
+            let hi = (hi as i64 + f.pad).min(max as i64 * ONE - 1);
+            if hi < lo {
+                return None;
+            }
+            Some((
+                (lo / f.tile) as u16,
+                ((hi / f.tile) as usize).min(n - 1) as u16,
+            ))
+        };
+        let mut rect = match range(x0, x1, f.tiles.0, sw).zip(range(y0, y1, f.tiles.1, sh)) {
+            Some(((x0, x1), (y0, y1))) => [x0, x1, y0, y1],
+            None => [1, 0, 1, 0],
+        };
         if let Some((cx, cy)) = single {
             // The box holds one sample centre of the frame: when the
             // triangle misses it (the top-left rule as the raster's), the
@@ -374,19 +461,13 @@ impl Setup {
                 dx * (py - vy) - dy * (px - vx) + bias >= 0
             });
             if !covered {
-                self.unbinned.push(self.xs.len() as u32);
+                rect = [1, 0, 1, 0];
             }
         }
-        self.xs.push(vs.map(|v| v.x));
-        self.ys.push(vs.map(|v| v.y));
-        self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
-        self.inv_w.push(vs.map(|v| v.iw));
-        self.source
-            .push(source | if back { BACK_FACING } else { 0 });
         if let Some(a) = alpha {
             self.alpha.push(a.min(1.0));
         }
-        match bary {
+        let (edge_mask, clip_ref) = match bary {
             Some(b) => {
                 let mut mask = 0u8;
                 for k in 0..3 {
@@ -395,51 +476,46 @@ impl Setup {
                         mask |= 1 << k;
                     }
                 }
-                self.edge_mask.push(mask);
-                self.clip_ref.push(self.clip_bary.len() as u32);
                 self.clip_bary.push(order.map(|k| b[k]));
+                (mask, self.clip_bary.len() as u32 - 1)
             }
-            None => {
-                // The original's three edges.
-                self.edge_mask.push(0b111);
-                self.clip_ref.push(if swapped { SWAPPED } else { IDENTITY });
-            }
-        }
+            // The original's three edges.
+            None => (0b111, if swapped { SWAPPED } else { IDENTITY }),
+        };
+        self.pending.push(Pending {
+            xs: vs.map(|v| v.x),
+            ys: vs.map(|v| v.y),
+            depth: [dzdx as f32, dzdy as f32, c as f32],
+            inv_w: vs.map(|v| v.iw),
+            source: source | if back { BACK_FACING } else { 0 },
+            clip_ref,
+            rect,
+            edge_mask,
+        });
     }
 
-    /// Bin sub-triangles by bounding box (widened by `margin` samples) into
-    /// tiles, in submission order: the opaque ones, then the translucent ones apart.
-    fn bin(&mut self, frame: FrameSize, margin: f32) {
-        let (tx, ty) = (frame.tiles_x() as usize, frame.tiles_y() as usize);
-        let tile = (TILE * frame.factor) as i64 * ONE;
-        let (sw, sh) = frame.samples();
-        let pad = (margin.max(0.0) * ONE as f32).ceil() as i64;
-        // Tile ranges as [x0, x1, y0, y1] (inclusive; x0 > x1 when none):
-        // 8 bytes a sub-triangle instead of an Option of four usizes.
-        let range = |lo: i32, hi: i32, n: usize, max: u32| {
-            let lo = (lo as i64 - pad).max(0);
-            let hi = (hi as i64 + pad).min(max as i64 * ONE - 1);
-            if hi < lo {
-                return None;
-            }
-            Some(((lo / tile) as u16, ((hi / tile) as usize).min(n - 1) as u16))
-        };
-        let mut rects: Vec<[u16; 4]> = self
-            .xs
-            .iter()
-            .zip(&self.ys)
-            .map(|(x, y)| {
-                let rx = range(x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]), tx, sw);
-                let ry = range(y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]), ty, sh);
-                match rx.zip(ry) {
-                    Some(((x0, x1), (y0, y1))) => [x0, x1, y0, y1],
-                    None => [1, 0, 1, 0],
-                }
-            })
-            .collect();
-        for &i in &self.unbinned {
-            rects[i as usize] = [1, 0, 1, 0];
-        }
+    /// The columns of the sub-triangles pushed so far, and their tile
+    /// ranges. One push a sub-triangle, then one pass a column: the
+    /// bunny's 2260 kept triangles at 500² paid 262 fuel each for nine
+    /// pushes (each with its capacity check), now one push and 46 fuel
+    /// of passes: bunny 500² setup 2.09 → 1.89 M wasm fuel.
+    fn split(&mut self) -> Vec<[u16; 4]> {
+        let p = std::mem::take(&mut self.pending);
+        self.xs = p.iter().map(|t| t.xs).collect();
+        self.ys = p.iter().map(|t| t.ys).collect();
+        self.depth = p.iter().map(|t| t.depth).collect();
+        self.inv_w = p.iter().map(|t| t.inv_w).collect();
+        self.source = p.iter().map(|t| t.source).collect();
+        self.clip_ref = p.iter().map(|t| t.clip_ref).collect();
+        self.edge_mask = p.iter().map(|t| t.edge_mask).collect();
+        p.iter().map(|t| t.rect).collect()
+    }
+
+    /// Bin the sub-triangles by their tile ranges into the `tx` × `ty`
+    /// tiles, in submission order: the opaque ones, then the translucent
+    /// ones apart.
+    fn bin(&mut self, tx: usize, ty: usize) {
+        let rects = self.split();
         let alpha = &self.alpha;
         let opaque = |i: usize| alpha.get(i).is_none_or(|&a| a >= 1.0);
         (self.bin_start, self.bins) = csr(&rects, tx, ty, opaque);
