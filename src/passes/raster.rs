@@ -774,11 +774,35 @@ pub fn rasterize_tile(
     depths[..n].fill(f32::INFINITY);
     let (ids, depths) = (&mut ids[..n], &mut depths[..n]);
     for &i in setup.bin_of(tile) {
-        let id = i;
-        for_each_span(setup, i as usize, rect, |span| {
-            depth_test_span(ids, depths, span, id);
-        });
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        if !rasterize_small(setup, i as usize, rect, ids, depths) {
+            // Called through a pointer wasm-opt cannot see through (it
+            // inlines a function of one caller): inlined, the span path's
+            // setup shared the wasm block charged for every sub-triangle,
+            // small or not (bunny raster 500² 2.81 → 2.24 M fuel with
+            // boxes to 16 samples wide). (Runs of small ones in an inner
+            // loop of their own instead: 2.82 M.)
+            let spans: fn(&Setup, u32, (u32, u32, u32, u32), &mut [u32], &mut [f32]) =
+                std::hint::black_box(rasterize_spans);
+            spans(setup, i, rect, ids, depths);
+        }
+        #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+        rasterize_spans(setup, i, rect, ids, depths);
     }
+}
+
+/// Rasterize sub-triangle `i` into the tile by its row spans.
+#[inline(always)]
+fn rasterize_spans(
+    setup: &Setup,
+    i: u32,
+    rect: (u32, u32, u32, u32),
+    ids: &mut [u32],
+    depths: &mut [f32],
+) {
+    for_each_span(setup, i as usize, rect, |span| {
+        depth_test_span(ids, depths, span, i);
+    });
 }
 
 /// The depth test and write of one span: where `span`'s depth is nearer
@@ -849,6 +873,132 @@ fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
         }
         s += 4;
     }
+}
+
+/// Sub-triangles whose box is at most this many samples wide (and
+/// [`SMALL_HEIGHT`] tall) take [`rasterize_small`]: bunny raster 500²
+/// 2.86 / 2.24 / 2.22 M fuel with 8 / 16 / 32, 2000² 19.15 / 18.90 / 18.69 M
+/// (all three above the 17.87 M of spans only there: its boxes are wider
+/// and more of them take the span path's call).
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+const SMALL_WIDTH: i32 = 32;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+const SMALL_HEIGHT: i32 = 256;
+
+/// Rasterize sub-triangle `i` into the tile by testing every sample of its
+/// box, four at a time: the three edge functions in i32 lanes (the top-left
+/// rule's bias included), covered where all three are ≥ 0, which is the
+/// per-sample test that [`for_each_span`]'s spans solve for, so the same
+/// samples; then [`depth_test_span`]'s depth test, the same z for the same
+/// sample. `false`, having done nothing, for a box too large for i32 edge
+/// functions or the cheap path ([`SMALL_WIDTH`]), cut by the tile's right
+/// edge (lanes past the box are then not outside the triangle) or whose
+/// last four lanes would reach past the tile's planes.
+///
+/// Small triangles' rows are short (the bunny at 500²: 5.6 rows of 1.3
+/// four-sample groups a sub-triangle and tile): solving each row's span
+/// from three edges cost more than testing the box (bunny raster 500²
+/// 3.00 → 2.22 M wasm fuel).
+///
+/// The edge functions fit i32: a box at most 32 × 256 samples holds
+/// |dx| ≤ 2¹³, |dy| ≤ 2¹⁶ (1/256 sample), and a sample of its rows at most
+/// 37 samples from a vertex, so |E| ≤ 2¹³·(2¹⁶ + 2⁸) + 2¹⁶·37·2⁸ < 2³¹.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn rasterize_small(
+    setup: &Setup,
+    i: usize,
+    rect: (u32, u32, u32, u32),
+    ids: &mut [u32],
+    depths: &mut [f32],
+) -> bool {
+    use core::arch::wasm32::*;
+    let (ox, oy, tw, th) = rect;
+    let (ox, oy, tw, th) = (ox as i32, oy as i32, tw as i32, th as i32);
+    let (x, y) = (setup.xs[i], setup.ys[i]);
+    let (x0, x1) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
+    let (y0, y1) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
+    let one = ONE as i32;
+    // The box in tile-local samples, as `for_each_span`'s (fixed-point
+    // coordinates are far inside i32: the guard band).
+    let half = one / 2;
+    let bx0 = (((x0 - half + one - 1) >> SUBPIXEL_BITS) - ox).max(0);
+    let bx1 = ((x1 - half) >> SUBPIXEL_BITS) - ox;
+    let by0 = (((y0 - half + one - 1) >> SUBPIXEL_BITS) - oy).max(0);
+    let by1 = (((y1 - half) >> SUBPIXEL_BITS) - oy).min(th - 1);
+    let groups = (bx1 - bx0).max(0) / 4 + 1;
+    let n = ids.len().min(depths.len()) as i32;
+    // One branch to the span path (conditions joined without
+    // short-circuits): several made its setup code share the wasm
+    // block this path is charged by. A box empty in the tile also goes
+    // there (it returns at once).
+    let small = (x1 - x0 <= SMALL_WIDTH * one)
+        & (y1 - y0 <= SMALL_HEIGHT * one)
+        & (bx1 <= tw - 1)
+        & (bx0 <= bx1)
+        & (by0 <= by1)
+        & (by1 * tw + bx0 + 4 * groups <= n);
+    if !small {
+        return false;
+    }
+    let groups = groups as usize;
+    let first = (by0 * tw + bx0) as usize;
+    let px = (ox + bx0) * one + half;
+    let py = (oy + by0) * one + half;
+    let lane = i32x4(0, 1, 2, 3);
+    let mut e_row = [i32x4_splat(0); 3];
+    let mut step = [i32x4_splat(0); 3];
+    let mut down = [i32x4_splat(0); 3];
+    for k in 0..3 {
+        let (vx, vy) = (x[k], y[k]);
+        let (dx, dy) = (x[(k + 1) % 3] - vx, y[(k + 1) % 3] - vy);
+        let bias = if (dy == 0 && dx > 0) || dy < 0 { 0 } else { -1 };
+        let e = dx * (py - vy) - dy * (px - vx) + bias;
+        let a = -dy * one;
+        e_row[k] = i32x4_add(i32x4_splat(e), i32x4_mul(i32x4_splat(a), lane));
+        step[k] = i32x4_splat(4 * a);
+        down[k] = i32x4_splat(dx * one);
+    }
+    let [dzdx, dzdy, dz0] = setup.depth[i];
+    let z_row0 = dzdx * ((ox + bx0) as f32 + 0.5) + dzdy * ((oy + by0) as f32 + 0.5) + dz0;
+    let (dzdx_v, idv, zero) = (f32x4_splat(dzdx), u32x4_splat(i as u32), i32x4_splat(0));
+    let (lane_f, four) = (f32x4(0.0, 1.0, 2.0, 3.0), f32x4_splat(4.0));
+    let mut row_start = first;
+    for row in 0..=(by1 - by0) as usize {
+        let z0 = f32x4_splat(z_row0 + dzdy * row as f32);
+        let mut e = e_row;
+        let mut c = lane_f;
+        // SAFETY: the last group of the last row ends at most at `n`
+        // (checked above), and v128 loads and stores need no alignment.
+        let (mut dp, mut tp) = unsafe {
+            (
+                depths.as_mut_ptr().add(row_start) as *mut v128,
+                ids.as_mut_ptr().add(row_start) as *mut v128,
+            )
+        };
+        for _ in 0..groups {
+            let covered = i32x4_ge(v128_or(v128_or(e[0], e[1]), e[2]), zero);
+            let z = f32x4_add(z0, f32x4_mul(dzdx_v, c));
+            unsafe {
+                let (d, t) = (v128_load(dp), v128_load(tp));
+                let nearer = v128_and(f32x4_lt(z, d), covered);
+                v128_store(dp, v128_bitselect(z, d, nearer));
+                v128_store(tp, v128_bitselect(idv, t, nearer));
+                dp = (dp as *mut f32).add(4) as *mut v128;
+                tp = (tp as *mut u32).add(4) as *mut v128;
+            }
+            for k in 0..3 {
+                e[k] = i32x4_add(e[k], step[k]);
+            }
+            c = f32x4_add(c, four);
+        }
+        for k in 0..3 {
+            e_row[k] = i32x4_add(e_row[k], down[k]);
+        }
+        row_start += tw as usize;
+    }
+    true
 }
 
 /// One row of the samples a sub-triangle covers in a tile: samples
