@@ -118,7 +118,18 @@ pub struct Setup {
     pub translucent: Vec<u32>,
     /// The sub-triangles being set up (see [`Setup::split`]).
     pending: Vec<Pending>,
+    /// The sum of their boxes' widths (fixed point).
+    box_widths: i64,
+    /// Their mean box is at most [`SMALL_MEAN`] samples wide: the wasm
+    /// raster tries [`rasterize_small`] first.
+    small: bool,
 }
+
+/// See [`Setup::small`]: wide boxes cost the box test more than their
+/// spans, and the span path's call more than inlined spans: bunny raster
+/// 2000² (mean box 33 samples wide) 18.69 → 17.91 M wasm fuel (spans
+/// only: 17.87 M); at 500² (mean 8.4) it stays 2.22 M.
+const SMALL_MEAN: i64 = 16;
 
 /// One sub-triangle's columns of [`Setup`] while the frame is set up, and
 /// the tiles it overlaps as [x0, x1, y0, y1] (see [`Setup::push`]).
@@ -285,6 +296,7 @@ impl Setup {
             s.keep(t as u32, [*a, *b, *c], area, &f);
         }
         s.bin(tx, ty);
+        s.small = s.box_widths <= SMALL_MEAN * ONE * s.xs.len() as i64;
         s
     }
 
@@ -482,6 +494,7 @@ impl Setup {
             // The original's three edges.
             None => (0b111, if swapped { SWAPPED } else { IDENTITY }),
         };
+        self.box_widths += (x1 - x0) as i64;
         self.pending.push(Pending {
             xs: vs.map(|v| v.x),
             ys: vs.map(|v| v.y),
@@ -773,6 +786,13 @@ pub fn rasterize_tile(
     }
     depths[..n].fill(f32::INFINITY);
     let (ids, depths) = (&mut ids[..n], &mut depths[..n]);
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    if !setup.small {
+        for &i in setup.bin_of(tile) {
+            rasterize_spans(setup, i, rect, ids, depths);
+        }
+        return;
+    }
     for &i in setup.bin_of(tile) {
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
         if !rasterize_small(setup, i as usize, rect, ids, depths) {
