@@ -116,9 +116,48 @@ pub struct Setup {
     /// when there are none).
     pub translucent_start: Vec<u32>,
     pub translucent: Vec<u32>,
-    /// Sub-triangles known at setup to cover no sample: kept (ids stay
-    /// those of every other sub-triangle) but binned nowhere.
-    unbinned: Vec<u32>,
+    /// The sub-triangles being set up (see [`Setup::split`]).
+    pending: Vec<Pending>,
+    /// The sum of their boxes' widths (fixed point).
+    box_widths: i64,
+    /// Their mean box is at most [`SMALL_MEAN`] samples wide: the wasm
+    /// raster tries [`rasterize_small`] first.
+    small: bool,
+}
+
+/// See [`Setup::small`]: wide boxes cost the box test more than their
+/// spans, and the span path's call more than inlined spans: bunny raster
+/// 2000² (mean box 33 samples wide) 18.69 → 17.91 M wasm fuel (spans
+/// only: 17.87 M); at 500² (mean 8.4) it stays 2.22 M.
+const SMALL_MEAN: i64 = 16;
+
+/// One sub-triangle's columns of [`Setup`] while the frame is set up, and
+/// the tiles it overlaps as [x0, x1, y0, y1] (see [`Setup::push`]).
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    xs: [i32; 3],
+    ys: [i32; 3],
+    depth: [f32; 3],
+    inv_w: [f32; 3],
+    source: u32,
+    clip_ref: u32,
+    rect: [u16; 4],
+    edge_mask: u8,
+}
+
+/// What the setup of every sub-triangle of a frame reads.
+struct Frame<'a> {
+    /// The frame in samples.
+    sw: u32,
+    sh: u32,
+    params: RasterParams,
+    layers: &'a Layers<'a>,
+    /// A tile's side in fixed point.
+    tile: i64,
+    /// Tiles across and down.
+    tiles: (usize, usize),
+    /// The bins' margin in fixed point.
+    pad: i64,
 }
 
 #[derive(Clone, Copy)]
@@ -198,10 +237,6 @@ impl Setup {
         // (callgrind), bunny 500² build 3.6 → 2.4 M wasm fuel.
         // (The clipper recomputes the clip-space positions it needs: same
         // product, same result.)
-        let to_clip = |i: u32| {
-            let p = mesh.positions[i as usize];
-            view_proj * Vec4::new(p[0], p[1], p[2], 1.0)
-        };
         let snapped: Vec<Snapped> = mesh
             .positions
             .iter()
@@ -216,82 +251,131 @@ impl Setup {
                 Snapped { code, ..s }
             })
             .collect();
+        let (tx, ty) = (frame.tiles_x() as usize, frame.tiles_y() as usize);
+        let f = Frame {
+            sw,
+            sh,
+            params,
+            layers: &layers,
+            tile: (TILE * frame.factor) as i64 * ONE,
+            tiles: (tx, ty),
+            pad: (layers.bin_margin.max(0.0) * ONE as f32).ceil() as i64,
+        };
         let mut s = Setup::default();
-        let mut poly: Vec<ClipVert> = Vec::with_capacity(9);
-        let mut tmp: Vec<ClipVert> = Vec::with_capacity(9);
+        let mut scratch = (Vec::with_capacity(9), Vec::with_capacity(9));
+        // Culled without a call: the back faces of an opaque frame.
+        let cull_now = params.cull_backface && !layers.is_active();
+        // The loop keeps to what every triangle needs (its outcodes, area
+        // and facing); a kept one's setup and a clipped one's clipping are
+        // calls. wasmi charges a loop body's straight-line code on entry
+        // whichever way it branches, and the clipper's three clip-space
+        // products and polygon stores sat in it, so each of the bunny's
+        // 4968 triangles paid for them; its 2708 culled ones now stop
+        // after the area. (wasm-opt inlines `keep`, its one caller, back
+        // into an `if` arm, which is charged only when taken.) With the
+        // tile ranges taken from `push`'s box instead of again in `bin`:
+        // bunny 500² setup 2.18 → 2.09 M wasm fuel.
         for (t, tri) in mesh.indices.iter().enumerate() {
-            let v = tri.map(|i| snapped[i as usize]);
-            let (ka, kb, kc) = (v[0].code, v[1].code, v[2].code);
+            let [a, b, c] = tri.map(|i| &snapped[i as usize]);
+            let (ka, kb, kc) = (a.code, b.code, c.code);
             // Trivial reject: all three vertices outside one plane.
             if ka & kb & kc & FRUSTUM != 0 {
                 continue;
             }
-            if (ka | kb | kc) & NEEDS_CLIP == 0 {
-                s.push(t as u32, v, None, sw, sh, params, &layers);
+            if (ka | kb | kc) & NEEDS_CLIP != 0 {
+                s.clip(mesh, view_proj, t as u32, &f, &mut scratch);
                 continue;
             }
-            poly.clear();
-            poly.extend((0..3).map(|k| {
-                let mut b = [0.0; 3];
-                b[k] = 1.0;
-                ClipVert {
-                    p: to_clip(tri[k]),
-                    b,
-                }
-            }));
-            // Sutherland–Hodgman against z ≥ 0 and the guard band.
-            let planes: [fn(Vec4) -> f32; 5] = [
-                |p| p.z,
-                |p| GUARD * p.w - p.x,
-                |p| GUARD * p.w + p.x,
-                |p| GUARD * p.w - p.y,
-                |p| GUARD * p.w + p.y,
-            ];
-            for plane in planes {
-                clip_polygon(&poly, &mut tmp, plane);
-                std::mem::swap(&mut poly, &mut tmp);
-                if poly.len() < 3 {
-                    break;
-                }
-            }
-            if poly.len() < 3 {
+            let area = (b.x as i64 - a.x as i64) * (c.y as i64 - a.y as i64)
+                - (b.y as i64 - a.y as i64) * (c.x as i64 - a.x as i64);
+            // The back-face test of `push` (area > 0: the wound normal
+            // faces away), ahead of the call.
+            if area == 0 || (cull_now && (area > 0) != params.flip_winding) {
                 continue;
             }
-            let at = |v: ClipVert| snap(v.p, sw as f32, sh as f32);
-            for k in 1..poly.len() - 1 {
-                let v = [poly[0], poly[k], poly[k + 1]];
-                s.push(
-                    t as u32,
-                    v.map(at),
-                    Some(v.map(|v| v.b)),
-                    sw,
-                    sh,
-                    params,
-                    &layers,
-                );
-            }
+            s.keep(t as u32, [*a, *b, *c], area, &f);
         }
-        s.bin(frame, layers.bin_margin);
+        s.bin(tx, ty);
+        s.small = s.box_widths <= SMALL_MEAN * ONE * s.xs.len() as i64;
         s
     }
 
+    /// [`Setup::push`] of a triangle inside the guard band (out of line:
+    /// see the loop in [`Setup::layered`]).
+    #[inline(never)]
+    fn keep(&mut self, source: u32, v: [Snapped; 3], area: i64, f: &Frame) {
+        self.push(source, v, area, None, f);
+    }
+
+    /// Clip original triangle `t` against the near plane and the guard
+    /// band, then push the fan of sub-triangles that remains (out of line:
+    /// few triangles need it).
+    #[inline(never)]
+    fn clip(
+        &mut self,
+        mesh: &Mesh,
+        view_proj: Mat4,
+        t: u32,
+        f: &Frame,
+        (poly, tmp): &mut (Vec<ClipVert>, Vec<ClipVert>),
+    ) {
+        let tri = mesh.indices[t as usize];
+        let to_clip = |i: u32| {
+            let p = mesh.positions[i as usize];
+            view_proj * Vec4::new(p[0], p[1], p[2], 1.0)
+        };
+        poly.clear();
+        poly.extend((0..3).map(|k| {
+            let mut b = [0.0; 3];
+            b[k] = 1.0;
+            ClipVert {
+                p: to_clip(tri[k]),
+                b,
+            }
+        }));
+        // Sutherland–Hodgman against z ≥ 0 and the guard band.
+        let planes: [fn(Vec4) -> f32; 5] = [
+            |p| p.z,
+            |p| GUARD * p.w - p.x,
+            |p| GUARD * p.w + p.x,
+            |p| GUARD * p.w - p.y,
+            |p| GUARD * p.w + p.y,
+        ];
+        for plane in planes {
+            clip_polygon(poly, tmp, plane);
+            std::mem::swap(poly, tmp);
+            if poly.len() < 3 {
+                return;
+            }
+        }
+        let at = |v: ClipVert| snap(v.p, f.sw as f32, f.sh as f32);
+        for k in 1..poly.len() - 1 {
+            let v = [poly[0], poly[k], poly[k + 1]].map(|v| (at(v), v.b));
+            let [a, b, c] = v.map(|(s, _)| s);
+            let area = (b.x as i64 - a.x as i64) * (c.y as i64 - a.y as i64)
+                - (b.y as i64 - a.y as i64) * (c.x as i64 - a.x as i64);
+            self.push(t, [a, b, c], area, Some(v.map(|(_, b)| b)), f);
+        }
+    }
+
     /// Add one sub-triangle of original triangle `source`, unless it covers
-    /// nothing, faces away when culled or is fully transparent. `bary`: its
-    /// vertices' barycentric coordinates in the original triangle when it
-    /// was made by clipping (`None`: the original's vertices in order).
-    #[allow(clippy::too_many_arguments)]
+    /// nothing, faces away when culled or is fully transparent. `area`:
+    /// twice its signed area ([`Setup::layered`]). `bary`: its vertices'
+    /// barycentric coordinates in the original triangle when it was made
+    /// by clipping (`None`: the original's vertices in order).
     #[inline(always)]
     fn push(
         &mut self,
         source: u32,
         v: [Snapped; 3],
+        area: i64,
         bary: Option<[[f32; 3]; 3]>,
-        sw: u32,
-        sh: u32,
-        params: RasterParams,
-        layers: &Layers,
+        f: &Frame,
     ) {
+        let (sw, sh, params, layers) = (f.sw, f.sh, f.params, f.layers);
         let [v0, v1, v2] = v;
+        let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
+        let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
         // A triangle whose bounding box holds no sample centre of the
         // frame covers nothing: dropped before its depth plane and bins.
         // Most of a 1M-triangle mesh at 500² is such slivers and specks:
@@ -301,8 +385,6 @@ impl Setup {
         let half = ONE / 2;
         let mut single = None;
         if layers.bin_margin == 0.0 {
-            let (x0, x1) = (v0.x.min(v1.x).min(v2.x), v0.x.max(v1.x).max(v2.x));
-            let (y0, y1) = (v0.y.min(v1.y).min(v2.y), v0.y.max(v1.y).max(v2.y));
             let first = |v: i32| ((v as i64 - half + ONE - 1) >> SUBPIXEL_BITS).max(0);
             let last = |v: i32, n: u32| ((v as i64 - half) >> SUBPIXEL_BITS).min(n as i64 - 1);
             let (fx, lx, fy, ly) = (first(x0), last(x1, sw), first(y0), last(y1, sh));
@@ -318,8 +400,6 @@ impl Setup {
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
         // negative area here.
-        let area = (v1.x as i64 - v0.x as i64) * (v2.y as i64 - v0.y as i64)
-            - (v1.y as i64 - v0.y as i64) * (v2.x as i64 - v0.x as i64);
         if area == 0 {
             return;
         }
@@ -360,6 +440,25 @@ impl Setup {
         let dzdx = (uz * vy - vz * uy) / det;
         let dzdy = (vz * ux - uz * vx) / det;
         let c = p0.2 - dzdx * p0.0 - dzdy * p0.1;
+        // The tiles its box (widened by the bins' margin) overlaps, as
+        // [x0, x1, y0, y1] (inclusive; x0 > x1 when none): 8 bytes a
+        // sub-triangle instead of an Option of four usizes. From the box
+        // above rather than again from `xs` and `ys` in `bin`.
+        let range = |lo: i32, hi: i32, n: usize, max: u32| {
+            let lo = (lo as i64 - f.pad).max(0);
+            let hi = (hi as i64 + f.pad).min(max as i64 * ONE - 1);
+            if hi < lo {
+                return None;
+            }
+            Some((
+                (lo / f.tile) as u16,
+                ((hi / f.tile) as usize).min(n - 1) as u16,
+            ))
+        };
+        let mut rect = match range(x0, x1, f.tiles.0, sw).zip(range(y0, y1, f.tiles.1, sh)) {
+            Some(((x0, x1), (y0, y1))) => [x0, x1, y0, y1],
+            None => [1, 0, 1, 0],
+        };
         if let Some((cx, cy)) = single {
             // The box holds one sample centre of the frame: when the
             // triangle misses it (the top-left rule as the raster's), the
@@ -374,19 +473,13 @@ impl Setup {
                 dx * (py - vy) - dy * (px - vx) + bias >= 0
             });
             if !covered {
-                self.unbinned.push(self.xs.len() as u32);
+                rect = [1, 0, 1, 0];
             }
         }
-        self.xs.push(vs.map(|v| v.x));
-        self.ys.push(vs.map(|v| v.y));
-        self.depth.push([dzdx as f32, dzdy as f32, c as f32]);
-        self.inv_w.push(vs.map(|v| v.iw));
-        self.source
-            .push(source | if back { BACK_FACING } else { 0 });
         if let Some(a) = alpha {
             self.alpha.push(a.min(1.0));
         }
-        match bary {
+        let (edge_mask, clip_ref) = match bary {
             Some(b) => {
                 let mut mask = 0u8;
                 for k in 0..3 {
@@ -395,51 +488,47 @@ impl Setup {
                         mask |= 1 << k;
                     }
                 }
-                self.edge_mask.push(mask);
-                self.clip_ref.push(self.clip_bary.len() as u32);
                 self.clip_bary.push(order.map(|k| b[k]));
+                (mask, self.clip_bary.len() as u32 - 1)
             }
-            None => {
-                // The original's three edges.
-                self.edge_mask.push(0b111);
-                self.clip_ref.push(if swapped { SWAPPED } else { IDENTITY });
-            }
-        }
+            // The original's three edges.
+            None => (0b111, if swapped { SWAPPED } else { IDENTITY }),
+        };
+        self.box_widths += (x1 - x0) as i64;
+        self.pending.push(Pending {
+            xs: vs.map(|v| v.x),
+            ys: vs.map(|v| v.y),
+            depth: [dzdx as f32, dzdy as f32, c as f32],
+            inv_w: vs.map(|v| v.iw),
+            source: source | if back { BACK_FACING } else { 0 },
+            clip_ref,
+            rect,
+            edge_mask,
+        });
     }
 
-    /// Bin sub-triangles by bounding box (widened by `margin` samples) into
-    /// tiles, in submission order: the opaque ones, then the translucent ones apart.
-    fn bin(&mut self, frame: FrameSize, margin: f32) {
-        let (tx, ty) = (frame.tiles_x() as usize, frame.tiles_y() as usize);
-        let tile = (TILE * frame.factor) as i64 * ONE;
-        let (sw, sh) = frame.samples();
-        let pad = (margin.max(0.0) * ONE as f32).ceil() as i64;
-        // Tile ranges as [x0, x1, y0, y1] (inclusive; x0 > x1 when none):
-        // 8 bytes a sub-triangle instead of an Option of four usizes.
-        let range = |lo: i32, hi: i32, n: usize, max: u32| {
-            let lo = (lo as i64 - pad).max(0);
-            let hi = (hi as i64 + pad).min(max as i64 * ONE - 1);
-            if hi < lo {
-                return None;
-            }
-            Some(((lo / tile) as u16, ((hi / tile) as usize).min(n - 1) as u16))
-        };
-        let mut rects: Vec<[u16; 4]> = self
-            .xs
-            .iter()
-            .zip(&self.ys)
-            .map(|(x, y)| {
-                let rx = range(x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]), tx, sw);
-                let ry = range(y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]), ty, sh);
-                match rx.zip(ry) {
-                    Some(((x0, x1), (y0, y1))) => [x0, x1, y0, y1],
-                    None => [1, 0, 1, 0],
-                }
-            })
-            .collect();
-        for &i in &self.unbinned {
-            rects[i as usize] = [1, 0, 1, 0];
-        }
+    /// The columns of the sub-triangles pushed so far, and their tile
+    /// ranges. One push a sub-triangle, then one pass a column: the
+    /// bunny's 2260 kept triangles at 500² paid 262 fuel each for nine
+    /// pushes (each with its capacity check), now one push and 46 fuel
+    /// of passes: bunny 500² setup 2.09 → 1.89 M wasm fuel.
+    fn split(&mut self) -> Vec<[u16; 4]> {
+        let p = std::mem::take(&mut self.pending);
+        self.xs = p.iter().map(|t| t.xs).collect();
+        self.ys = p.iter().map(|t| t.ys).collect();
+        self.depth = p.iter().map(|t| t.depth).collect();
+        self.inv_w = p.iter().map(|t| t.inv_w).collect();
+        self.source = p.iter().map(|t| t.source).collect();
+        self.clip_ref = p.iter().map(|t| t.clip_ref).collect();
+        self.edge_mask = p.iter().map(|t| t.edge_mask).collect();
+        p.iter().map(|t| t.rect).collect()
+    }
+
+    /// Bin the sub-triangles by their tile ranges into the `tx` × `ty`
+    /// tiles, in submission order: the opaque ones, then the translucent
+    /// ones apart.
+    fn bin(&mut self, tx: usize, ty: usize) {
+        let rects = self.split();
         let alpha = &self.alpha;
         let opaque = |i: usize| alpha.get(i).is_none_or(|&a| a >= 1.0);
         (self.bin_start, self.bins) = csr(&rects, tx, ty, opaque);
@@ -697,12 +786,43 @@ pub fn rasterize_tile(
     }
     depths[..n].fill(f32::INFINITY);
     let (ids, depths) = (&mut ids[..n], &mut depths[..n]);
-    for &i in setup.bin_of(tile) {
-        let id = i;
-        for_each_span(setup, i as usize, rect, |span| {
-            depth_test_span(ids, depths, span, id);
-        });
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    if !setup.small {
+        for &i in setup.bin_of(tile) {
+            rasterize_spans(setup, i, rect, ids, depths);
+        }
+        return;
     }
+    for &i in setup.bin_of(tile) {
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        if !rasterize_small(setup, i as usize, rect, ids, depths) {
+            // Called through a pointer wasm-opt cannot see through (it
+            // inlines a function of one caller): inlined, the span path's
+            // setup shared the wasm block charged for every sub-triangle,
+            // small or not (bunny raster 500² 2.81 → 2.24 M fuel with
+            // boxes to 16 samples wide). (Runs of small ones in an inner
+            // loop of their own instead: 2.82 M.)
+            let spans: fn(&Setup, u32, (u32, u32, u32, u32), &mut [u32], &mut [f32]) =
+                std::hint::black_box(rasterize_spans);
+            spans(setup, i, rect, ids, depths);
+        }
+        #[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+        rasterize_spans(setup, i, rect, ids, depths);
+    }
+}
+
+/// Rasterize sub-triangle `i` into the tile by its row spans.
+#[inline(always)]
+fn rasterize_spans(
+    setup: &Setup,
+    i: u32,
+    rect: (u32, u32, u32, u32),
+    ids: &mut [u32],
+    depths: &mut [f32],
+) {
+    for_each_span(setup, i as usize, rect, |span| {
+        depth_test_span(ids, depths, span, i);
+    });
 }
 
 /// The depth test and write of one span: where `span`'s depth is nearer
@@ -773,6 +893,132 @@ fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
         }
         s += 4;
     }
+}
+
+/// Sub-triangles whose box is at most this many samples wide (and
+/// [`SMALL_HEIGHT`] tall) take [`rasterize_small`]: bunny raster 500²
+/// 2.86 / 2.24 / 2.22 M fuel with 8 / 16 / 32, 2000² 19.15 / 18.90 / 18.69 M
+/// (all three above the 17.87 M of spans only there: its boxes are wider
+/// and more of them take the span path's call).
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+const SMALL_WIDTH: i32 = 32;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+const SMALL_HEIGHT: i32 = 256;
+
+/// Rasterize sub-triangle `i` into the tile by testing every sample of its
+/// box, four at a time: the three edge functions in i32 lanes (the top-left
+/// rule's bias included), covered where all three are ≥ 0, which is the
+/// per-sample test that [`for_each_span`]'s spans solve for, so the same
+/// samples; then [`depth_test_span`]'s depth test, the same z for the same
+/// sample. `false`, having done nothing, for a box too large for i32 edge
+/// functions or the cheap path ([`SMALL_WIDTH`]), cut by the tile's right
+/// edge (lanes past the box are then not outside the triangle) or whose
+/// last four lanes would reach past the tile's planes.
+///
+/// Small triangles' rows are short (the bunny at 500²: 5.6 rows of 1.3
+/// four-sample groups a sub-triangle and tile): solving each row's span
+/// from three edges cost more than testing the box (bunny raster 500²
+/// 3.00 → 2.22 M wasm fuel).
+///
+/// The edge functions fit i32: a box at most 32 × 256 samples holds
+/// |dx| ≤ 2¹³, |dy| ≤ 2¹⁶ (1/256 sample), and a sample of its rows at most
+/// 37 samples from a vertex, so |E| ≤ 2¹³·(2¹⁶ + 2⁸) + 2¹⁶·37·2⁸ < 2³¹.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[allow(unsafe_code)]
+#[inline(always)]
+fn rasterize_small(
+    setup: &Setup,
+    i: usize,
+    rect: (u32, u32, u32, u32),
+    ids: &mut [u32],
+    depths: &mut [f32],
+) -> bool {
+    use core::arch::wasm32::*;
+    let (ox, oy, tw, th) = rect;
+    let (ox, oy, tw, th) = (ox as i32, oy as i32, tw as i32, th as i32);
+    let (x, y) = (setup.xs[i], setup.ys[i]);
+    let (x0, x1) = (x[0].min(x[1]).min(x[2]), x[0].max(x[1]).max(x[2]));
+    let (y0, y1) = (y[0].min(y[1]).min(y[2]), y[0].max(y[1]).max(y[2]));
+    let one = ONE as i32;
+    // The box in tile-local samples, as `for_each_span`'s (fixed-point
+    // coordinates are far inside i32: the guard band).
+    let half = one / 2;
+    let bx0 = (((x0 - half + one - 1) >> SUBPIXEL_BITS) - ox).max(0);
+    let bx1 = ((x1 - half) >> SUBPIXEL_BITS) - ox;
+    let by0 = (((y0 - half + one - 1) >> SUBPIXEL_BITS) - oy).max(0);
+    let by1 = (((y1 - half) >> SUBPIXEL_BITS) - oy).min(th - 1);
+    let groups = (bx1 - bx0).max(0) / 4 + 1;
+    let n = ids.len().min(depths.len()) as i32;
+    // One branch to the span path (conditions joined without
+    // short-circuits): several made its setup code share the wasm
+    // block this path is charged by. A box empty in the tile also goes
+    // there (it returns at once).
+    let small = (x1 - x0 <= SMALL_WIDTH * one)
+        & (y1 - y0 <= SMALL_HEIGHT * one)
+        & (bx1 <= tw - 1)
+        & (bx0 <= bx1)
+        & (by0 <= by1)
+        & (by1 * tw + bx0 + 4 * groups <= n);
+    if !small {
+        return false;
+    }
+    let groups = groups as usize;
+    let first = (by0 * tw + bx0) as usize;
+    let px = (ox + bx0) * one + half;
+    let py = (oy + by0) * one + half;
+    let lane = i32x4(0, 1, 2, 3);
+    let mut e_row = [i32x4_splat(0); 3];
+    let mut step = [i32x4_splat(0); 3];
+    let mut down = [i32x4_splat(0); 3];
+    for k in 0..3 {
+        let (vx, vy) = (x[k], y[k]);
+        let (dx, dy) = (x[(k + 1) % 3] - vx, y[(k + 1) % 3] - vy);
+        let bias = if (dy == 0 && dx > 0) || dy < 0 { 0 } else { -1 };
+        let e = dx * (py - vy) - dy * (px - vx) + bias;
+        let a = -dy * one;
+        e_row[k] = i32x4_add(i32x4_splat(e), i32x4_mul(i32x4_splat(a), lane));
+        step[k] = i32x4_splat(4 * a);
+        down[k] = i32x4_splat(dx * one);
+    }
+    let [dzdx, dzdy, dz0] = setup.depth[i];
+    let z_row0 = dzdx * ((ox + bx0) as f32 + 0.5) + dzdy * ((oy + by0) as f32 + 0.5) + dz0;
+    let (dzdx_v, idv, zero) = (f32x4_splat(dzdx), u32x4_splat(i as u32), i32x4_splat(0));
+    let (lane_f, four) = (f32x4(0.0, 1.0, 2.0, 3.0), f32x4_splat(4.0));
+    let mut row_start = first;
+    for row in 0..=(by1 - by0) as usize {
+        let z0 = f32x4_splat(z_row0 + dzdy * row as f32);
+        let mut e = e_row;
+        let mut c = lane_f;
+        // SAFETY: the last group of the last row ends at most at `n`
+        // (checked above), and v128 loads and stores need no alignment.
+        let (mut dp, mut tp) = unsafe {
+            (
+                depths.as_mut_ptr().add(row_start) as *mut v128,
+                ids.as_mut_ptr().add(row_start) as *mut v128,
+            )
+        };
+        for _ in 0..groups {
+            let covered = i32x4_ge(v128_or(v128_or(e[0], e[1]), e[2]), zero);
+            let z = f32x4_add(z0, f32x4_mul(dzdx_v, c));
+            unsafe {
+                let (d, t) = (v128_load(dp), v128_load(tp));
+                let nearer = v128_and(f32x4_lt(z, d), covered);
+                v128_store(dp, v128_bitselect(z, d, nearer));
+                v128_store(tp, v128_bitselect(idv, t, nearer));
+                dp = (dp as *mut f32).add(4) as *mut v128;
+                tp = (tp as *mut u32).add(4) as *mut v128;
+            }
+            for k in 0..3 {
+                e[k] = i32x4_add(e[k], step[k]);
+            }
+            c = f32x4_add(c, four);
+        }
+        for k in 0..3 {
+            e_row[k] = i32x4_add(e_row[k], down[k]);
+        }
+        row_start += tw as usize;
+    }
+    true
 }
 
 /// One row of the samples a sub-triangle covers in a tile: samples
