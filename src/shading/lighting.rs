@@ -107,7 +107,11 @@ impl Exponent {
             }
             Exponent::Int(5) => pow_const::<5>(x),
             Exponent::Int(e) => pow_loop(x, e),
-            Exponent::Real(n) => F4::load(&x.lanes().map(|v| libm::powf(v, n))),
+            // Through an opaque function pointer, which no optimiser
+            // inlines: inlined, this arm's four `powf` calls sat in a block
+            // of the loop body that wasmi charged every chunk whatever the
+            // exponent (bunny 500² render of a cached model 17.84 → ? M fuel).
+            Exponent::Real(n) => std::hint::black_box(powf_lanes as fn(F4, f32) -> F4)(x, n),
         }
     }
 
@@ -148,6 +152,11 @@ fn pow_const<const E: u32>(x: F4) -> F4 {
         }
     }
     acc.unwrap_or(F4::splat(1.0))
+}
+
+/// `powf` lane by lane (a real exponent in [`Exponent::pow_lanes`]).
+fn powf_lanes(x: F4, n: f32) -> F4 {
+    F4::load(&x.lanes().map(|v| libm::powf(v, n)))
 }
 
 /// `x^e` by [`Exponent::pow`]'s binary method, lane by lane, for any `e`.
