@@ -110,7 +110,7 @@ impl Exponent {
             // Through an opaque function pointer, which no optimiser
             // inlines: inlined, this arm's four `powf` calls sat in a block
             // of the loop body that wasmi charged every chunk whatever the
-            // exponent (bunny 500² render of a cached model 17.84 → ? M fuel).
+            // exponent (bunny 500² render of a cached model 17.84 → 17.65 M fuel).
             Exponent::Real(n) => std::hint::black_box(powf_lanes as fn(F4, f32) -> F4)(x, n),
         }
     }
