@@ -1,0 +1,153 @@
+//! fuelprof: where the plugin's wasmi fuel goes, region by region.
+//!
+//!     fuelprof PLUGIN.wasm MODEL OPTIONS_JSON [TOP]
+//!
+//! Renders MODEL twice on one instance of PLUGIN (a build with a name
+//! section: `wasm-opt -g`) and profiles the second render, the render of a
+//! cached model (`FUELPROF_FIRST=1`: the first call instead). A *region* is
+//! what one wasmi `ConsumeFuel` instruction charges: wasmi 0.51 starts one
+//! at a function's entry, a loop's header and each arm of an `if`; a wasm
+//! `block` starts none, so everything up to the next region boundary is
+//! charged on entry, taken or not. Prints fuel per function and the TOP
+//! regions (total, entries, fuel per entry, function, instruction offset);
+//! `FUELPROF_DUMP=FILE` writes the wasmi instructions of those regions
+//! (`FUELPROF_ALL=1`: past the region's end too, to see what follows).
+//! Built against wasmi patched by `wasmi-profile.patch` (see
+//! `bench/fuelprof.sh`); a development tool, not part of Maquette.
+use std::collections::HashMap;
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    if a.len() < 4 {
+        eprintln!("usage: fuelprof PLUGIN.wasm MODEL OPTIONS_JSON [TOP]");
+        std::process::exit(2);
+    }
+    let wasm = std::fs::read(&a[1]).expect("the plugin");
+    let model = std::fs::read(&a[2]).expect("the model");
+    let options = a[3].clone();
+    let top: usize = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(40);
+    let format = a[2].rsplit('.').next().unwrap_or("").to_ascii_lowercase();
+    let names = function_names(&wasm);
+
+    wasmi::profile::start();
+    let mut plugin = maquette::wasm_runner::WasmPlugin::load(&wasm).expect("a plugin");
+    let args: [&[u8]; 4] = [format.as_bytes(), &model, options.as_bytes(), b"bytes"];
+    let first_only = std::env::var("FUELPROF_FIRST").is_ok();
+    if !first_only {
+        let first = plugin.call("render", &args).expect("a call");
+        first.into_result().expect("a render");
+        wasmi::profile::reset_hits();
+    }
+    let call = plugin.call("render", &args).expect("a call");
+    let fuel = call.fuel;
+    call.into_result().expect("a render");
+    let Some(prof) = wasmi::profile::take() else {
+        return;
+    };
+
+    let mut funcs = prof.funcs.clone();
+    funcs.sort_by_key(|f| f.1);
+    // (function index, instruction offset) of an instruction address.
+    let locate = |ip: usize| -> Option<(u32, usize, usize)> {
+        let i = funcs.partition_point(|f| f.1 <= ip);
+        let f = *funcs.get(i.checked_sub(1)?)?;
+        let size = std::mem::size_of::<wasmi_ir::Instruction>();
+        (ip < f.1 + f.2).then(|| (f.0, (ip - f.1) / size, f.1 + f.2))
+    };
+    let name = |f: u32, n: usize| -> String {
+        names.get(&f).map_or("?".into(), |s| s.chars().take(n).collect())
+    };
+    let mut per_func: HashMap<u32, u64> = HashMap::new();
+    // (total, entries, fuel per entry, function, offset, address)
+    let mut regions: Vec<(u64, u64, u64, u32, usize, usize)> = Vec::new();
+    let mut total = 0;
+    for (&ip, &(count, f)) in &prof.hits {
+        total += count * f;
+        let (func, off, _) = locate(ip).unwrap_or((u32::MAX, 0, 0));
+        *per_func.entry(func).or_default() += count * f;
+        regions.push((count * f, count, f, func, off, ip));
+    }
+    let which = if first_only { "first call" } else { "render of the cached model" };
+    println!("call fuel {fuel} ({which}); in regions {total}; the rest is lazy translation (7 fuel a byte of each function first called)");
+    let mut per_func: Vec<_> = per_func.into_iter().collect();
+    per_func.sort_by(|a, b| b.1.cmp(&a.1));
+    println!("\n== per function, Mfuel");
+    for (f, fuel) in per_func.iter().take(25) {
+        println!("{:8.3}  {:5} {}", *fuel as f64 / 1e6, f, name(*f, 110));
+    }
+    regions.sort_by(|a, b| b.0.cmp(&a.0));
+    println!("\n== regions: Mfuel, entries, fuel per entry, function, instruction offset");
+    for r in regions.iter().take(top) {
+        println!(
+            "{:8.3} {:9} {:6}  {:5} @{:6} {}",
+            r.0 as f64 / 1e6,
+            r.1,
+            r.2,
+            r.3,
+            r.4,
+            name(r.3, 70)
+        );
+    }
+    if let Ok(path) = std::env::var("FUELPROF_DUMP") {
+        let all = std::env::var("FUELPROF_ALL").is_ok();
+        let mut out = String::new();
+        for r in regions.iter().take(top) {
+            let Some((_, _, end)) = locate(r.5) else {
+                continue;
+            };
+            out += &format!(
+                "\n==== {:.3} M, {} entries x {} fuel, func {} @{} {}\n",
+                r.0 as f64 / 1e6,
+                r.1,
+                r.2,
+                r.3,
+                r.4,
+                name(r.3, 200)
+            );
+            let mut p = r.5 as *const wasmi_ir::Instruction;
+            for k in 0..(r.2 as usize * 3 + 40).min(1500) {
+                if p as usize >= end {
+                    break;
+                }
+                // SAFETY: `p` lies inside a compiled function of the live
+                // plugin (bounded by `end`); wasmi's code is never freed
+                // while the engine lives.
+                #[allow(unsafe_code)]
+                let text = format!("{:?}", unsafe { &*p });
+                if k > 0 && text.starts_with("ConsumeFuel") {
+                    out += "  -- next region\n";
+                    if !all {
+                        break;
+                    }
+                }
+                out += &format!("  {text}\n");
+                #[allow(unsafe_code)]
+                {
+                    p = unsafe { p.add(1) };
+                }
+            }
+        }
+        std::fs::write(&path, out).expect("the dump");
+    }
+    // The engine's code is read above; leave it to the process's end.
+    std::mem::forget(plugin);
+}
+
+/// Function names from the plugin's name section.
+fn function_names(wasm: &[u8]) -> HashMap<u32, String> {
+    let mut names = HashMap::new();
+    for payload in wasmparser::Parser::new(0).parse_all(wasm).flatten() {
+        if let wasmparser::Payload::CustomSection(c) = payload {
+            if let wasmparser::KnownCustom::Name(reader) = c.as_known() {
+                for n in reader.into_iter().flatten() {
+                    if let wasmparser::Name::Function(map) = n {
+                        for f in map.into_iter().flatten() {
+                            names.insert(f.index, f.name.to_string());
+                        }
+                    }
+                }
+            }
+        }
+    }
+    names
+}
