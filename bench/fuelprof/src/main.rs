@@ -76,17 +76,13 @@ fn main() {
         println!("{:8.3}  {:5} {}", *fuel as f64 / 1e6, f, name(*f, 110));
     }
     regions.sort_by(|a, b| b.0.cmp(&a.0));
-    println!("\n== regions: Mfuel, entries, fuel per entry, function, instruction offset");
+    println!("\n== regions: Mfuel, entries x fuel per entry, function, instruction offset");
+    let line = |r: &(u64, u64, u64, u32, usize, usize), width: usize| {
+        let (fuel, entries, each, func, offset) = (r.0 as f64 / 1e6, r.1, r.2, r.3, r.4);
+        format!("{fuel:8.3} M {entries:9} x {each:6}  {func:5} @{offset:6} {}", name(func, width))
+    };
     for r in regions.iter().take(top) {
-        println!(
-            "{:8.3} {:9} {:6}  {:5} @{:6} {}",
-            r.0 as f64 / 1e6,
-            r.1,
-            r.2,
-            r.3,
-            r.4,
-            name(r.3, 70)
-        );
+        println!("{}", line(r, 70));
     }
     if let Ok(path) = std::env::var("FUELPROF_DUMP") {
         let all = std::env::var("FUELPROF_ALL").is_ok();
@@ -95,15 +91,7 @@ fn main() {
             let Some((_, _, end)) = locate(r.5) else {
                 continue;
             };
-            out += &format!(
-                "\n==== {:.3} M, {} entries x {} fuel, func {} @{} {}\n",
-                r.0 as f64 / 1e6,
-                r.1,
-                r.2,
-                r.3,
-                r.4,
-                name(r.3, 200)
-            );
+            out += &format!("\n==== {}\n", line(r, 200));
             let mut p = r.5 as *const wasmi_ir::Instruction;
             for k in 0..(r.2 as usize * 3 + 40).min(1500) {
                 if p as usize >= end {
