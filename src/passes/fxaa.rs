@@ -85,31 +85,20 @@ pub fn add(
                 spans[(y - ty0 + 1) as usize] = img.span_unlike(cx0, cx1, y, background);
             }
         }
-        for py in ty0..ty1 {
+        if empty_tile && ty1 - ty0 > 2 {
+            img.empty_rows(dst, x0, x1, ty0 + 1, ty1 - 1, y0);
+        }
+        // An empty tile's first and last rows, every row of the others.
+        let step = if empty_tile {
+            (ty1 - 1 - ty0).max(1)
+        } else {
+            1
+        };
+        for py in (ty0..ty1).step_by(step as usize) {
             let o = ((py - y0) * w + x0) as usize * 4;
             let i = (py * w + x0) as usize * 4;
             let row = &mut dst[o..o + t.w as usize * 4];
             row.copy_from_slice(&src[i..i + t.w as usize * 4]);
-            if empty_tile && py > ty0 && py < ty1 - 1 {
-                // A tile with no geometry is uniform inside: only its
-                // first and last columns can meet an edge. Filtering
-                // all its border pixels cost 4.8 M of the bunny's 9.5 M
-                // FXAA fuel.
-                // (A call for the two tests cost 3.5 M of 37 M at 2000².)
-                let (a, b) = (x0.max(1), x1.min(w - 1));
-                if a != x0 || b != x1 {
-                    img.filter_border(row, x0, (x0..a).chain(b.max(a)..x1), py);
-                }
-                if a < b {
-                    for px in [a, b - 1] {
-                        if img.is_edge(px, py) {
-                            let o = (px - x0) as usize * 4;
-                            row[o..o + 4].copy_from_slice(&img.filter_inside(px, py));
-                        }
-                    }
-                }
-                continue;
-            }
             // The pixels that may be on an edge, x0 + lo ..= x0 + hi.
             let k = (py - ty0) as usize;
             let (lo, hi) = spans[k..k + 3]
@@ -234,6 +223,53 @@ impl Image<'_> {
             s = s.saturating_sub(4);
         };
         (a + lo as i32, a + hi as i32)
+    }
+
+    /// The rows `ya..yb` of a tile (columns `x0..x1`, none of its rows
+    /// first or last) with no geometry, into `dst` (the band from row `y0`):
+    /// uniform, so only a pixel whose left or right neighbour lies in
+    /// another tile can be an edge, and only where that neighbour's luma
+    /// differs from its own (all five lumas equal have no contrast). Testing
+    /// every such row's two end pixels in the scan, frame border pixels with
+    /// clamped reads, cost the default bunny's FXAA 500² 3.233 M fuel
+    /// instead of 2.471 M (2000² 28.02 M instead of 19.72 M, curvature
+    /// 5.814 M instead of 5.053 M).
+    fn empty_rows(&self, dst: &mut [u8], x0: i32, x1: i32, ya: i32, yb: i32, y0: i32) {
+        let (w, l) = (self.w, self.luma);
+        let n = (x1 - x0) as usize * 4;
+        // The rare pixels through a pointer wasm-opt cannot inline: inlined,
+        // their test was charged on every row (FXAA 500² 2.662 → 2.471 M fuel).
+        let pixel: fn(&Self, &mut [u8], i32, i32, i32) =
+            std::hint::black_box(Self::empty_tile_pixel);
+        for py in ya..yb {
+            let o = ((py - y0) * w + x0) as usize * 4;
+            let i = (py * w + x0) as usize;
+            let row = &mut dst[o..o + n];
+            row.copy_from_slice(&self.px[i * 4..i * 4 + n]);
+            // The first column's left neighbour, the last's right one.
+            let j = i + (x1 - x0) as usize - 1;
+            if x0 > 0 && l[i].to_bits() != l[i - 1].to_bits() {
+                pixel(self, row, x0, x0, py);
+            }
+            if x1 < w && l[j].to_bits() != l[j + 1].to_bits() {
+                pixel(self, row, x0, x1 - 1, py);
+            }
+        }
+    }
+
+    /// Filter pixel `x` of row `y` (`row` its tile part, from `x0`) in a
+    /// tile with no geometry, if on an edge.
+    fn empty_tile_pixel(&self, row: &mut [u8], x0: i32, x: i32, y: i32) {
+        let p = if x >= 1 && x + 1 < self.w {
+            if !self.is_edge(x, y) {
+                return;
+            }
+            self.filter_inside(x, y)
+        } else {
+            self.filter(x, y)
+        };
+        let k = (x - x0) as usize * 4;
+        row[k..k + 4].copy_from_slice(&p);
     }
 
     /// Filter the pixels `xs` of row `y` (`row` its tile part, from `x0`),
@@ -523,12 +559,28 @@ impl Image<'_> {
                 0.5 * (l[(c + o) as usize] + l[(across + o) as usize])
             })
         } else {
-            let (dx, dy, ox, oy) = edge.directions();
-            walk(edge.luma, edge.gradient, |k| {
-                let (px, py) = (x + dx * k, y + dy * k);
-                0.5 * (self.luma(px, py) + self.luma(px + ox, py + oy))
-            })
+            // Near the frame's border, out of line through a pointer
+            // wasm-opt cannot inline: its walk's setup was charged with
+            // every edge pixel's (FXAA 500² 2.471 → 2.399 M fuel, 2000²
+            // 19.72 → 19.46 M, curvature 5.053 → 4.839 M).
+            let near_border: fn(&Self, i32, i32, usize, &Edge) -> [u8; 4] =
+                std::hint::black_box(Self::finish_clamped);
+            return near_border(self, x, y, c, edge);
         };
+        match edge.offset(ends) {
+            Some(t) => blend4(self.pixel(c), self.pixel(across), t),
+            None => self.pixel(c),
+        }
+    }
+
+    /// [`finish`](Self::finish) with the walk's probes clamped to the frame.
+    fn finish_clamped(&self, x: i32, y: i32, c: usize, edge: &Edge) -> [u8; 4] {
+        let (dx, dy, ox, oy) = edge.directions();
+        let ends = walk(edge.luma, edge.gradient, |k| {
+            let (px, py) = (x + dx * k, y + dy * k);
+            0.5 * (self.luma(px, py) + self.luma(px + ox, py + oy))
+        });
+        let across = (c as isize + (oy * self.w + ox) as isize) as usize;
         match edge.offset(ends) {
             Some(t) => blend4(self.pixel(c), self.pixel(across), t),
             None => self.pixel(c),
