@@ -129,6 +129,21 @@ impl<'a> Rows<'a> {
         }
     }
 
+    /// Every row of a tile no triangle touches: the background, without a
+    /// call a row (bunny resolve 500² 1.772 → 1.570 M fuel, 2000² 25.39 →
+    /// 23.16 M).
+    fn blank(&mut self, h: usize) {
+        let w = self.width;
+        let (px, luma) = (&self.empty_px[..w * 4], &self.empty_luma[..w]);
+        for py in 0..h {
+            let o = self.origin + py * self.stride;
+            self.px[o * 4..(o + w) * 4].copy_from_slice(px);
+            if let Some(l) = self.luma.as_deref_mut() {
+                l[o..o + w].copy_from_slice(luma);
+            }
+        }
+    }
+
     /// Row `py` of the tile: its pixels (RGBA8) and lumas, both filled with the background.
     fn row(&mut self, py: usize) -> (&mut [u8], Option<&mut [f32]>) {
         let (o, w) = (self.origin + py * self.stride, self.width);
@@ -191,6 +206,10 @@ pub fn add(
         let empty = background(&params, encode);
         let blank = setup.tile_is_empty(t.index);
         let mut rows = Rows::of(ctx, empty);
+        if blank {
+            rows.blank(t.h as usize);
+            return Ok(());
+        }
         let w = t.w as usize;
         if f == 1 {
             // One sample per pixel: row slices zipped, no bounds checks in
@@ -199,9 +218,6 @@ pub fn add(
             let alpha = params.opacity;
             for py in 0..t.h as usize {
                 let (px, mut lum) = rows.row(py);
-                if blank {
-                    continue;
-                }
                 let i = py * sw;
                 let (ids, r, g, b) = (&ids[i..i + w], &r[i..i + w], &g[i..i + w], &b[i..i + w]);
                 if alpha == 1.0 && params.srgb {
@@ -235,9 +251,6 @@ pub fn add(
         let in_lanes = if f == 4 { w / 4 * 4 } else { 0 };
         for py in 0..t.h as usize {
             let (px_row, mut lum) = rows.row(py);
-            if blank {
-                continue;
-            }
             let mut finish = |px: usize, (cr, cg, cb, n): (f32, f32, f32, u32)| {
                 if n > 0 {
                     let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, n as f32 * k);
@@ -415,48 +428,50 @@ fn opaque_row(
     let none = U4::splat(NONE);
     let opaque = U4::splat(0xff00_0000);
     let bg = U4::splat(u32::from_le_bytes(empty.0));
-    let (mut k, mut outside) = (0, true);
-    while k < groups {
+    let mut k = 0;
+    'row: while k < groups {
         // Outside the model, sixteen pixels it misses skipped with one test
         // (NONE is all ones: so is their ids' AND). Bunny resolve 500²
         // 3.0 → 2.3 M fuel, 2000² 33.4 → 33.6 M (more of its rows are model).
-        if let (true, Some(ids16)) = (outside, ids.get(k * 4..k * 4 + 16)) {
+        // A loop of its own, so the groups in the model do not pay for it
+        // (bunny resolve 500² 2.010 → 1.772 M fuel, 2000² 29.70 → 25.39 M).
+        while let Some(ids16) = ids.get(k * 4..k * 4 + 16) {
             let q = |j: usize| <&[u32; 4]>::try_from(&ids16[j..j + 4]).map(U4::load);
-            if let (Ok(a), Ok(b), Ok(c), Ok(d)) = (q(0), q(4), q(8), q(12)) {
-                if !a.and(b).and(c).and(d).not().any() {
-                    k += 4;
-                    continue;
-                }
+            match (q(0), q(4), q(8), q(12)) {
+                (Ok(a), Ok(b), Ok(c), Ok(d)) if !a.and(b).and(c).and(d).not().any() => k += 4,
+                _ => break,
             }
         }
-        let s = k * 4..k * 4 + 4;
-        k += 1;
-        let Ok(id) = <&[u32; 4]>::try_from(&ids[s.clone()]) else {
-            continue;
-        };
-        let covered = U4::load(id).eq(none).not();
-        outside = !covered.any();
-        if outside {
-            continue;
-        }
-        let lanes = |c: &[f32]| <&[f32; 4]>::try_from(&c[s.clone()]).map(F4::load);
-        let k = k - 1;
-        let (Ok(cr), Ok(cg), Ok(cb)) = (lanes(r), lanes(g), lanes(b)) else {
-            continue;
-        };
-        let (er, eg, eb) = (
-            encoder.encode4(cr),
-            encoder.encode4(cg),
-            encoder.encode4(cb),
-        );
-        let p = covered.select(er.or(eg.shl(8)).or(eb.shl(16)).or(opaque), bg);
-        if let Ok(d) = <&mut [u8; 16]>::try_from(&mut px[k * 16..k * 16 + 16]) {
-            p.store_bytes(d);
-        }
-        if let Some(l) = lum {
-            if let Ok(l) = <&mut [f32; 4]>::try_from(&mut l[s]) {
-                let y = luma4(er, eg, eb, F4::splat(255.0));
-                covered.select_f(y, F4::splat(empty.1)).store(l);
+        // In the model, group by group until one it misses.
+        while k < groups {
+            let s = k * 4..k * 4 + 4;
+            k += 1;
+            let Ok(id) = <&[u32; 4]>::try_from(&ids[s.clone()]) else {
+                continue;
+            };
+            let covered = U4::load(id).eq(none).not();
+            if !covered.any() {
+                continue 'row;
+            }
+            let lanes = |c: &[f32]| <&[f32; 4]>::try_from(&c[s.clone()]).map(F4::load);
+            let k = k - 1;
+            let (Ok(cr), Ok(cg), Ok(cb)) = (lanes(r), lanes(g), lanes(b)) else {
+                continue;
+            };
+            let (er, eg, eb) = (
+                encoder.encode4(cr),
+                encoder.encode4(cg),
+                encoder.encode4(cb),
+            );
+            let p = covered.select(er.or(eg.shl(8)).or(eb.shl(16)).or(opaque), bg);
+            if let Ok(d) = <&mut [u8; 16]>::try_from(&mut px[k * 16..k * 16 + 16]) {
+                p.store_bytes(d);
+            }
+            if let Some(l) = lum {
+                if let Ok(l) = <&mut [f32; 4]>::try_from(&mut l[s]) {
+                    let y = luma4(er, eg, eb, F4::splat(255.0));
+                    covered.select_f(y, F4::splat(empty.1)).store(l);
+                }
             }
         }
     }
@@ -523,11 +538,12 @@ pub fn add_premultiplied(
         let blank = setup.tile_is_empty(t.index);
         let k = params.opacity / (f * f) as f32;
         let mut rows = Rows::of(ctx, empty);
+        if blank {
+            rows.blank(t.h as usize);
+            return Ok(());
+        }
         for py in 0..t.h as usize {
             let (px_row, mut lum) = rows.row(py);
-            if blank {
-                continue;
-            }
             for px in 0..t.w as usize {
                 let (mut cr, mut cg, mut cb, mut ca) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
                 for sy in 0..f {
