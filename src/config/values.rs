@@ -89,15 +89,35 @@ impl<'a> Dict<'a> {
     }
 
     /// If `key` is given (not null), read it into `slot`.
-    pub fn set<T>(
+    ///
+    /// The reading is called through a pointer wasm-opt cannot see through
+    /// (it inlines a function of one caller): inlined, every option's
+    /// reader was in one 72 KB function (`Config::parse_json`, 14 KB so)
+    /// that wasmi translated on the first call, option given or not, at 7
+    /// fuel a byte: bunny first call 29.49 → 29.07 M fuel (render of a
+    /// cached model unchanged, 17.84 M).
+    pub fn set<T, F: FnOnce(&str, &'a Value) -> Result<T>>(
         &self,
         key: &str,
         slot: &mut T,
-        read: impl FnOnce(&str, &'a Value) -> Result<T>,
+        read: F,
     ) -> Result<()> {
         if let Some(v) = self.get(key) {
-            *slot = read(&self.key_path(key), v)?;
+            let apart: fn(&Self, &str, &mut T, &'a Value, F) -> Result<()> =
+                std::hint::black_box(Self::read_into::<T, F>);
+            apart(self, key, slot, v, read)?;
         }
+        Ok(())
+    }
+
+    fn read_into<T, F: FnOnce(&str, &'a Value) -> Result<T>>(
+        &self,
+        key: &str,
+        slot: &mut T,
+        v: &'a Value,
+        read: F,
+    ) -> Result<()> {
+        *slot = read(&self.key_path(key), v)?;
         Ok(())
     }
 }
