@@ -97,7 +97,32 @@ pub fn resolve(mesh: &Mesh, config: &Config, space: ColorSpace) -> Result<BaseCo
             face_wins: None,
         });
     }
+    // Through a pointer wasm-opt cannot see through (it inlines a function
+    // of one caller): inlined, this function was 19 KB that wasmi
+    // translated on every first call (7 fuel a byte), colours mixed or not
+    // (bunny first call 29.07 → 28.96 M fuel).
+    type Mixed = fn(
+        &Mesh,
+        &Config,
+        ColorSpace,
+        Vec<Option<[f32; 3]>>,
+        Vec<Option<[f32; 3]>>,
+    ) -> Result<BaseColors>;
+    std::hint::black_box(mixed as Mixed)(mesh, config, space, by_group, by_material)
+}
 
+/// [`resolve`] when a colour map, `highlight` or `materials` applies.
+fn mixed(
+    mesh: &Mesh,
+    config: &Config,
+    space: ColorSpace,
+    by_group: Vec<Option<[f32; 3]>>,
+    by_material: Vec<Option<[f32; 3]>>,
+) -> Result<BaseColors> {
+    let file = |v: &Option<Vec<[f32; 3]>>| {
+        v.as_ref()
+            .map(|v| v.iter().map(|c| space.rgb(*c)).collect::<Vec<_>>())
+    };
     let (map_vertex, map_face) = match config.color_map {
         ColorMap::Off => (None, None),
         ColorMap::Curvature => (Some(curvature_colors(mesh, config, space)), None),
