@@ -265,14 +265,24 @@ impl Setup {
         let mut scratch = (Vec::with_capacity(9), Vec::with_capacity(9));
         // Culled without a call: the back faces of an opaque frame.
         let cull_now = params.cull_backface && !layers.is_active();
+        // A kept triangle's setup called through a pointer wasm-opt cannot
+        // see through: inlined back (its one caller), `push`'s straight-line
+        // code up to its first `if` shared the loop body's fuel block, so the
+        // bunny's 2708 culled triangles paid for it too (≈195 fuel each).
+        // Bunny 500² setup 1.90 → 1.42 M wasm fuel (render of a cached
+        // model 17.84 → 17.36 M).
+        #[cfg(target_arch = "wasm32")]
+        let keep: fn(&mut Setup, u32, [Snapped; 3], i64, &Frame) =
+            std::hint::black_box(Setup::keep);
+        #[cfg(not(target_arch = "wasm32"))]
+        let keep = Setup::keep;
         // The loop keeps to what every triangle needs (its outcodes, area
         // and facing); a kept one's setup and a clipped one's clipping are
         // calls. wasmi charges a loop body's straight-line code on entry
         // whichever way it branches, and the clipper's three clip-space
         // products and polygon stores sat in it, so each of the bunny's
         // 4968 triangles paid for them; its 2708 culled ones now stop
-        // after the area. (wasm-opt inlines `keep`, its one caller, back
-        // into an `if` arm, which is charged only when taken.) With the
+        // after the area (but see `keep` below). With the
         // tile ranges taken from `push`'s box instead of again in `bin`:
         // bunny 500² setup 2.18 → 2.09 M wasm fuel.
         for (t, tri) in mesh.indices.iter().enumerate() {
@@ -293,7 +303,7 @@ impl Setup {
             if area == 0 || (cull_now && (area > 0) != params.flip_winding) {
                 continue;
             }
-            s.keep(t as u32, [*a, *b, *c], area, &f);
+            keep(&mut s, t as u32, [*a, *b, *c], area, &f);
         }
         s.bin(tx, ty);
         s.small = s.box_widths <= SMALL_MEAN * ONE * s.xs.len() as i64;
