@@ -271,11 +271,25 @@ impl Setup {
         // bunny's 2708 culled triangles paid for it too (≈195 fuel each).
         // Bunny 500² setup 1.90 → 1.42 M wasm fuel (render of a cached
         // model 17.84 → 17.36 M).
+        // A frame without layers keeps a triangle without asking again
+        // what the loop asked (its area, its facing) nor its opacity:
+        // bunny 500² setup 1.42 → 1.32 M wasm fuel.
+        let layered = layers.is_active();
         #[cfg(target_arch = "wasm32")]
-        let keep: fn(&mut Setup, u32, [Snapped; 3], i64, &Frame) =
-            std::hint::black_box(Setup::keep);
+        let keep: fn(&mut Setup, u32, [&Snapped; 3], i64, &Frame) =
+            std::hint::black_box(if layered {
+                Setup::keep::<true>
+            } else {
+                Setup::keep::<false>
+            });
         #[cfg(not(target_arch = "wasm32"))]
-        let keep = Setup::keep;
+        let keep = |s: &mut Setup, t: u32, v: [&Snapped; 3], area: i64, f: &Frame| {
+            if layered {
+                s.keep::<true>(t, v, area, f)
+            } else {
+                s.keep::<false>(t, v, area, f)
+            }
+        };
         // The loop keeps to what every triangle needs (its outcodes, area
         // and facing); a kept one's setup and a clipped one's clipping are
         // calls. wasmi charges a loop body's straight-line code on entry
@@ -303,7 +317,7 @@ impl Setup {
             if area == 0 || (cull_now && (area > 0) != params.flip_winding) {
                 continue;
             }
-            keep(&mut s, t as u32, [*a, *b, *c], area, &f);
+            keep(&mut s, t as u32, [a, b, c], area, &f);
         }
         s.bin(tx, ty);
         s.small = s.box_widths <= SMALL_MEAN * ONE * s.xs.len() as i64;
@@ -311,10 +325,18 @@ impl Setup {
     }
 
     /// [`Setup::push`] of a triangle inside the guard band (out of line:
-    /// see the loop in [`Setup::layered`]).
+    /// see the loop in [`Setup::layered`]). Its vertices by reference: the
+    /// loop body copied them for the call, each triangle culled or not
+    /// (bunny 500² setup 1.32 → 1.29 M wasm fuel).
     #[inline(never)]
-    fn keep(&mut self, source: u32, v: [Snapped; 3], area: i64, f: &Frame) {
-        self.push(source, v, area, None, f);
+    fn keep<const LAYERED: bool>(
+        &mut self,
+        source: u32,
+        v: [&Snapped; 3],
+        area: i64,
+        f: &Frame,
+    ) {
+        self.push(source, v.map(|v| *v), area, None, f, !LAYERED);
     }
 
     /// Clip original triangle `t` against the near plane and the guard
@@ -364,7 +386,7 @@ impl Setup {
             let [a, b, c] = v.map(|(s, _)| s);
             let area = (b.x as i64 - a.x as i64) * (c.y as i64 - a.y as i64)
                 - (b.y as i64 - a.y as i64) * (c.x as i64 - a.x as i64);
-            self.push(t, [a, b, c], area, Some(v.map(|(_, b)| b)), f);
+            self.push(t, [a, b, c], area, Some(v.map(|(_, b)| b)), f, false);
         }
     }
 
@@ -372,7 +394,9 @@ impl Setup {
     /// nothing, faces away when culled or is fully transparent. `area`:
     /// twice its signed area ([`Setup::layered`]). `bary`: its vertices'
     /// barycentric coordinates in the original triangle when it was made
-    /// by clipping (`None`: the original's vertices in order).
+    /// by clipping (`None`: the original's vertices in order). `checked`:
+    /// the frame has no layers and the caller dropped the triangle if its
+    /// area is 0 or if it is culled.
     #[inline(always)]
     fn push(
         &mut self,
@@ -381,6 +405,7 @@ impl Setup {
         area: i64,
         bary: Option<[[f32; 3]; 3]>,
         f: &Frame,
+        checked: bool,
     ) {
         let (sw, sh, params, layers) = (f.sw, f.sh, f.params, f.layers);
         let [v0, v1, v2] = v;
@@ -410,14 +435,14 @@ impl Setup {
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
         // negative area here.
-        if area == 0 {
+        if !checked && area == 0 {
             return;
         }
         // `back`: the wound normal faces away from the viewer (the shader
         // flips it); culling asks whether the *outside* faces away.
         let back = area > 0;
         let outside_away = back != params.flip_winding;
-        let alpha = if layers.is_active() {
+        let alpha = if !checked && layers.is_active() {
             let a = layers.alpha(source, !outside_away);
             if a <= 0.0 {
                 return;
@@ -428,7 +453,7 @@ impl Setup {
         };
         // A translucent triangle is kept facing away too: a translucent
         // part shows its far side.
-        if outside_away && params.cull_backface && alpha.is_none_or(|a| a >= 1.0) {
+        if !checked && outside_away && params.cull_backface && alpha.is_none_or(|a| a >= 1.0) {
             return;
         }
         // Rasterization wants positive area: swap two vertices otherwise.
