@@ -1177,6 +1177,7 @@ pub fn for_each_span(
             }
         }
     }
+    let (pos, neg) = (a.map(|a| a > 0), a.map(|a| a < 0));
     for row in 0..=(by1 - by0) as usize {
         let y = by0 as usize + row;
         let base = y * stride + bx0 as usize;
@@ -1186,12 +1187,13 @@ pub fn for_each_span(
         } else {
             let (mut lo, mut hi) = (0i64, w as i64 - 1);
             for k in 0..3 {
-                match a[k].signum() {
-                    1 => lo = lo.max(-q[k]),
-                    -1 => hi = hi.min(q[k]),
-                    _ if q[k] < 0 => hi = -1,
-                    _ => {}
-                }
+                // As selects, not a branch on a's sign an edge a row
+                // (a = 0: E < 0 makes hi negative, the row empty as
+                // before): bunny raster 2000² 17.66 → 16.34 M wasm fuel,
+                // 500² spans 0.324 → 0.300 M.
+                lo = lo.max(if pos[k] { -q[k] } else { 0 });
+                let bounds_hi = neg[k] | (!pos[k] & (q[k] < 0));
+                hi = hi.min(if bounds_hi { q[k] } else { i64::MAX });
                 // The next row's ⌊E/d⌋.
                 q[k] += bq[k];
                 rem[k] += br[k];
