@@ -896,6 +896,15 @@ fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
         f32x4_splat(span.dzdx),
         u32x4_splat(id),
     );
+    // The lanes' columns as f32 and the samples left in the span as
+    // i32 lanes, stepped by four a group instead of made from `s` (the
+    // columns are small integers, exact in f32 either way): bunny raster
+    // 2000² 16.34 → 15.69 M wasm fuel (500²: 2.18 → 2.20 M, a register
+    // copy more in `rasterize_small`'s rows; the span path called through
+    // a pointer there instead: 500² 2.18 M but 2000² 16.11 M).
+    let mut cf = f32x4_convert_i32x4(i32x4_add(i32x4_splat(span.lo as i32), lane));
+    let mut left = i32x4_splat((end - start) as i32);
+    let (four_f, four_i) = (f32x4_splat(4.0), i32x4_splat(4));
     let mut s = start;
     while s < end {
         if s + 4 > n {
@@ -909,9 +918,10 @@ fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
             }
             return;
         }
-        let c = i32x4_add(i32x4_splat((span.lo + s - start) as i32), lane);
-        let z = f32x4_add(z0, f32x4_mul(dzdx, f32x4_convert_i32x4(c)));
-        let inside = i32x4_lt(lane, i32x4_splat((end - s) as i32));
+        let z = f32x4_add(z0, f32x4_mul(dzdx, cf));
+        let inside = i32x4_lt(lane, left);
+        cf = f32x4_add(cf, four_f);
+        left = i32x4_sub(left, four_i);
         // SAFETY: s + 4 ≤ n ≤ the length of both slices; v128 loads and
         // stores need no alignment.
         let (dp, tp) = unsafe {
