@@ -265,14 +265,38 @@ impl Setup {
         let mut scratch = (Vec::with_capacity(9), Vec::with_capacity(9));
         // Culled without a call: the back faces of an opaque frame.
         let cull_now = params.cull_backface && !layers.is_active();
+        // A kept triangle's setup called through a pointer wasm-opt cannot
+        // see through: inlined back (its one caller), `push`'s straight-line
+        // code up to its first `if` shared the loop body's fuel block, so the
+        // bunny's 2708 culled triangles paid for it too (≈195 fuel each).
+        // Bunny 500² setup 1.90 → 1.42 M wasm fuel (render of a cached
+        // model 17.84 → 17.36 M).
+        // A frame without layers keeps a triangle without asking again
+        // what the loop asked (its area, its facing) nor its opacity:
+        // bunny 500² setup 1.42 → 1.32 M wasm fuel.
+        let layered = layers.is_active();
+        #[cfg(target_arch = "wasm32")]
+        let keep: fn(&mut Setup, u32, [&Snapped; 3], i64, &Frame) =
+            std::hint::black_box(if layered {
+                Setup::keep::<true>
+            } else {
+                Setup::keep::<false>
+            });
+        #[cfg(not(target_arch = "wasm32"))]
+        let keep = |s: &mut Setup, t: u32, v: [&Snapped; 3], area: i64, f: &Frame| {
+            if layered {
+                s.keep::<true>(t, v, area, f)
+            } else {
+                s.keep::<false>(t, v, area, f)
+            }
+        };
         // The loop keeps to what every triangle needs (its outcodes, area
         // and facing); a kept one's setup and a clipped one's clipping are
         // calls. wasmi charges a loop body's straight-line code on entry
         // whichever way it branches, and the clipper's three clip-space
         // products and polygon stores sat in it, so each of the bunny's
         // 4968 triangles paid for them; its 2708 culled ones now stop
-        // after the area. (wasm-opt inlines `keep`, its one caller, back
-        // into an `if` arm, which is charged only when taken.) With the
+        // after the area (but see `keep` below). With the
         // tile ranges taken from `push`'s box instead of again in `bin`:
         // bunny 500² setup 2.18 → 2.09 M wasm fuel.
         for (t, tri) in mesh.indices.iter().enumerate() {
@@ -293,7 +317,7 @@ impl Setup {
             if area == 0 || (cull_now && (area > 0) != params.flip_winding) {
                 continue;
             }
-            s.keep(t as u32, [*a, *b, *c], area, &f);
+            keep(&mut s, t as u32, [a, b, c], area, &f);
         }
         s.bin(tx, ty);
         s.small = s.box_widths <= SMALL_MEAN * ONE * s.xs.len() as i64;
@@ -301,10 +325,18 @@ impl Setup {
     }
 
     /// [`Setup::push`] of a triangle inside the guard band (out of line:
-    /// see the loop in [`Setup::layered`]).
+    /// see the loop in [`Setup::layered`]). Its vertices by reference: the
+    /// loop body copied them for the call, each triangle culled or not
+    /// (bunny 500² setup 1.32 → 1.29 M wasm fuel).
     #[inline(never)]
-    fn keep(&mut self, source: u32, v: [Snapped; 3], area: i64, f: &Frame) {
-        self.push(source, v, area, None, f);
+    fn keep<const LAYERED: bool>(
+        &mut self,
+        source: u32,
+        v: [&Snapped; 3],
+        area: i64,
+        f: &Frame,
+    ) {
+        self.push(source, v.map(|v| *v), area, None, f, !LAYERED);
     }
 
     /// Clip original triangle `t` against the near plane and the guard
@@ -354,7 +386,7 @@ impl Setup {
             let [a, b, c] = v.map(|(s, _)| s);
             let area = (b.x as i64 - a.x as i64) * (c.y as i64 - a.y as i64)
                 - (b.y as i64 - a.y as i64) * (c.x as i64 - a.x as i64);
-            self.push(t, [a, b, c], area, Some(v.map(|(_, b)| b)), f);
+            self.push(t, [a, b, c], area, Some(v.map(|(_, b)| b)), f, false);
         }
     }
 
@@ -362,7 +394,9 @@ impl Setup {
     /// nothing, faces away when culled or is fully transparent. `area`:
     /// twice its signed area ([`Setup::layered`]). `bary`: its vertices'
     /// barycentric coordinates in the original triangle when it was made
-    /// by clipping (`None`: the original's vertices in order).
+    /// by clipping (`None`: the original's vertices in order). `checked`:
+    /// the frame has no layers and the caller dropped the triangle if its
+    /// area is 0 or if it is culled.
     #[inline(always)]
     fn push(
         &mut self,
@@ -371,6 +405,7 @@ impl Setup {
         area: i64,
         bary: Option<[[f32; 3]; 3]>,
         f: &Frame,
+        checked: bool,
     ) {
         let (sw, sh, params, layers) = (f.sw, f.sh, f.params, f.layers);
         let [v0, v1, v2] = v;
@@ -400,14 +435,14 @@ impl Setup {
         // Twice the signed area in y-down sample space. Screen y points
         // down, so a triangle counter-clockwise in NDC (front-facing) has a
         // negative area here.
-        if area == 0 {
+        if !checked && area == 0 {
             return;
         }
         // `back`: the wound normal faces away from the viewer (the shader
         // flips it); culling asks whether the *outside* faces away.
         let back = area > 0;
         let outside_away = back != params.flip_winding;
-        let alpha = if layers.is_active() {
+        let alpha = if !checked && layers.is_active() {
             let a = layers.alpha(source, !outside_away);
             if a <= 0.0 {
                 return;
@@ -418,7 +453,7 @@ impl Setup {
         };
         // A translucent triangle is kept facing away too: a translucent
         // part shows its far side.
-        if outside_away && params.cull_backface && alpha.is_none_or(|a| a >= 1.0) {
+        if !checked && outside_away && params.cull_backface && alpha.is_none_or(|a| a >= 1.0) {
             return;
         }
         // Rasterization wants positive area: swap two vertices otherwise.
@@ -861,6 +896,15 @@ fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
         f32x4_splat(span.dzdx),
         u32x4_splat(id),
     );
+    // The lanes' columns as f32 and the samples left in the span as
+    // i32 lanes, stepped by four a group instead of made from `s` (the
+    // columns are small integers, exact in f32 either way): bunny raster
+    // 2000² 16.34 → 15.69 M wasm fuel (500²: 2.18 → 2.20 M, a register
+    // copy more in `rasterize_small`'s rows; the span path called through
+    // a pointer there instead: 500² 2.18 M but 2000² 16.11 M).
+    let mut cf = f32x4_convert_i32x4(i32x4_add(i32x4_splat(span.lo as i32), lane));
+    let mut left = i32x4_splat((end - start) as i32);
+    let (four_f, four_i) = (f32x4_splat(4.0), i32x4_splat(4));
     let mut s = start;
     while s < end {
         if s + 4 > n {
@@ -874,9 +918,10 @@ fn depth_test_span(ids: &mut [u32], depths: &mut [f32], span: Span, id: u32) {
             }
             return;
         }
-        let c = i32x4_add(i32x4_splat((span.lo + s - start) as i32), lane);
-        let z = f32x4_add(z0, f32x4_mul(dzdx, f32x4_convert_i32x4(c)));
-        let inside = i32x4_lt(lane, i32x4_splat((end - s) as i32));
+        let z = f32x4_add(z0, f32x4_mul(dzdx, cf));
+        let inside = i32x4_lt(lane, left);
+        cf = f32x4_add(cf, four_f);
+        left = i32x4_sub(left, four_i);
         // SAFETY: s + 4 ≤ n ≤ the length of both slices; v128 loads and
         // stores need no alignment.
         let (dp, tp) = unsafe {
@@ -1142,6 +1187,7 @@ pub fn for_each_span(
             }
         }
     }
+    let (pos, neg) = (a.map(|a| a > 0), a.map(|a| a < 0));
     for row in 0..=(by1 - by0) as usize {
         let y = by0 as usize + row;
         let base = y * stride + bx0 as usize;
@@ -1151,12 +1197,13 @@ pub fn for_each_span(
         } else {
             let (mut lo, mut hi) = (0i64, w as i64 - 1);
             for k in 0..3 {
-                match a[k].signum() {
-                    1 => lo = lo.max(-q[k]),
-                    -1 => hi = hi.min(q[k]),
-                    _ if q[k] < 0 => hi = -1,
-                    _ => {}
-                }
+                // As selects, not a branch on a's sign an edge a row
+                // (a = 0: E < 0 makes hi negative, the row empty as
+                // before): bunny raster 2000² 17.66 → 16.34 M wasm fuel,
+                // 500² spans 0.324 → 0.300 M.
+                lo = lo.max(if pos[k] { -q[k] } else { 0 });
+                let bounds_hi = neg[k] | (!pos[k] & (q[k] < 0));
+                hi = hi.min(if bounds_hi { q[k] } else { i64::MAX });
                 // The next row's ⌊E/d⌋.
                 q[k] += bq[k];
                 rem[k] += br[k];
