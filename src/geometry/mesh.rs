@@ -242,9 +242,15 @@ impl MeshBuilder {
             .map(|t| t.iter().all(|&i| (i as usize) < nv && finite[i as usize]))
             .collect();
         let dropped_faces = keep.iter().filter(|k| !**k).count();
-        fn filter<T: Copy>(v: Vec<T>, keep: &[bool], n: usize) -> Option<Vec<T>> {
+        // Every face kept (the usual case): the per-face arrays as they are
+        // (bunny first call 26.88 → 26.78 M wasm fuel).
+        let all = dropped_faces == 0;
+        fn keep_faces<T: Copy>(v: Vec<T>, keep: &[bool], n: usize, all: bool) -> Option<Vec<T>> {
             if v.len() != n || n == 0 {
                 return None;
+            }
+            if all {
+                return Some(v);
             }
             Some(
                 v.into_iter()
@@ -261,16 +267,16 @@ impl MeshBuilder {
                 None
             }
         };
-        let indices = filter(self.indices, &keep, nf).unwrap_or_default();
+        let indices = keep_faces(self.indices, &keep, nf, all).unwrap_or_default();
         Mesh {
             positions,
             origin,
             normals: by_vertex(self.normals),
             vertex_colors: by_vertex(self.vertex_colors),
-            face_colors: filter(self.face_colors, &keep, nf),
-            face_groups: filter(self.face_groups, &keep, nf),
+            face_colors: keep_faces(self.face_colors, &keep, nf, all),
+            face_groups: keep_faces(self.face_groups, &keep, nf, all),
             group_names: self.group_names,
-            face_materials: filter(self.face_materials, &keep, nf),
+            face_materials: keep_faces(self.face_materials, &keep, nf, all),
             material_names: self.material_names,
             indices,
             invalid_vertices: nonfinite_vertices,

@@ -329,13 +329,7 @@ impl Setup {
     /// loop body copied them for the call, each triangle culled or not
     /// (bunny 500² setup 1.32 → 1.29 M wasm fuel).
     #[inline(never)]
-    fn keep<const LAYERED: bool>(
-        &mut self,
-        source: u32,
-        v: [&Snapped; 3],
-        area: i64,
-        f: &Frame,
-    ) {
+    fn keep<const LAYERED: bool>(&mut self, source: u32, v: [&Snapped; 3], area: i64, f: &Frame) {
         self.push(source, v.map(|v| *v), area, None, f, !LAYERED);
     }
 
