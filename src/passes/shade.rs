@@ -624,8 +624,8 @@ fn shade_lanes_tile<
     let [r, g, b] = out;
     let one = 256i64;
     let tw = tw as usize;
-    // The ids apart from the data: all-ones and all-zero bytes, two
-    // memory fills where the (id, data) pairs were cloned slot by slot.
+    // The ids apart from the data, so a slot's check reads one u32 array
+    // (with (id, data) pairs: bunny 500² `shade` 8.7 M fuel; apart: 8.6).
     let mut cached = vec![NONE; LANE_CACHE];
     let mut cache = vec![LaneTri::default(); LANE_CACHE];
     for y in 0..th as usize {
