@@ -8,6 +8,7 @@
 use glam::Vec3;
 
 use super::Mesh;
+use crate::simd::{self, F4};
 
 /// The default crease angle: faces meeting at a sharper angle keep a hard edge.
 pub const CREASE_DEGREES: f32 = 60.0;
@@ -35,19 +36,32 @@ pub fn face_normals(mesh: &Mesh) -> Vec<Vec3> {
         .collect()
 }
 
-/// acos to within 7e-5 rad (Abramowitz & Stegun 4.4.45), plain arithmetic:
-/// a corner's weight needs no more, and `libm::acosf` made up most of
-/// the normals' cost on a 1M-triangle mesh (perf, native).
-#[inline]
-fn acos_approx(x: f32) -> f32 {
-    let a = x.abs();
-    let r =
-        (1.0 - a).sqrt() * (1.570_728_8 + a * (-0.212_114_4 + a * (0.074_261 - a * 0.018_729_3)));
-    if x >= 0.0 {
-        r
-    } else {
-        std::f32::consts::PI - r
-    }
+/// The angles at a triangle's three corners `a`, `b`, `c` in lanes 0–2
+/// (lane 3 is 0), all three at once: the unit edges leaving each corner
+/// (glam's `normalize_or_zero`: zero for a zero edge), the cosine between
+/// the edges that meet there, and acos to within 7e-5 rad (Abramowitz &
+/// Stegun 4.4.45) in plain arithmetic (`libm::acosf` made up most of the
+/// normals' cost on a 1M-triangle mesh, perf, native). A corner's weight
+/// needs no more. In lanes rather than three times over in scalars: bunny
+/// corner weights 225 → 142 wasm fuel a face, first call 26.78 → 26.37 M; the same bits as the scalar
+/// formulas (tested against them).
+#[inline(always)]
+fn corner_angles(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> [f32; 4] {
+    let p = [0, 1, 2].map(|k| F4::new(a[k], b[k], c[k], 0.0));
+    // Lane k: the edge that leaves corner k (ab, bc, ca), and the one that
+    // arrives there (ca, ab, bc).
+    let leave = simd::unit(p.map(|p| p.shuffle::<1, 2, 0, 3>(p).sub(p)));
+    let arrive = leave.map(|u| u.shuffle::<2, 0, 1, 3>(u));
+    // The angle's cosine is −(arrive · leave), clamped to [−1, 1].
+    let d = simd::dot(arrive, leave);
+    let x = d.abs().min(F4::splat(1.0));
+    let poly = F4::splat(1.570_728_8).add(x.mul(
+        F4::splat(-0.212_114_4).add(x.mul(F4::splat(0.074_261).sub(x.mul(F4::splat(0.018_729_3))))),
+    ));
+    let r = F4::splat(1.0).sub(x).sqrt().mul(poly);
+    d.le(F4::zero())
+        .select_f(r, F4::splat(std::f32::consts::PI).sub(r))
+        .lanes()
 }
 
 /// Smooth normals split at `crease_degrees`.
@@ -73,19 +87,9 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
         .zip(weight.chunks_exact_mut(3))
         .zip(fnorm.iter())
     {
-        let [a, b, c] = t.map(|i| Vec3::from_array(mesh.positions[i as usize]));
-        let (ab, bc, ca) = (
-            (b - a).normalize_or_zero(),
-            (c - b).normalize_or_zero(),
-            (a - c).normalize_or_zero(),
-        );
-        // The angle at a corner is between the two edges leaving it.
-        let corner = [
-            acos_approx((-ca).dot(ab).clamp(-1.0, 1.0)),
-            acos_approx((-ab).dot(bc).clamp(-1.0, 1.0)),
-            acos_approx((-bc).dot(ca).clamp(-1.0, 1.0)),
-        ];
-        w.copy_from_slice(&corner);
+        let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
+        let corner = corner_angles(a, b, c);
+        w.copy_from_slice(&corner[..3]);
         for (&v, &wk) in t.iter().zip(&corner) {
             whole[v as usize] += n * wk;
         }
@@ -227,6 +231,70 @@ mod tests {
     /// A closed unit cube, 12 triangles, counter-clockwise seen from outside.
     pub(crate) fn cube() -> Mesh {
         MeshBuilder::cuboid([0.0; 3], [1.0; 3]).finish()
+    }
+
+    /// The corner angles as scalars, one corner at a time: what
+    /// [`corner_angles`] computes in lanes.
+    /// The scalar acos of [`corner_angles`].
+    fn acos_approx(x: f32) -> f32 {
+        let a = x.abs();
+        let r = (1.0 - a).sqrt()
+            * (1.570_728_8 + a * (-0.212_114_4 + a * (0.074_261 - a * 0.018_729_3)));
+        if x >= 0.0 {
+            r
+        } else {
+            std::f32::consts::PI - r
+        }
+    }
+
+    fn corner_angles_scalar(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> [f32; 3] {
+        let acos = acos_approx;
+        let [a, b, c] = [a, b, c].map(Vec3::from_array);
+        let (ab, bc, ca) = (
+            (b - a).normalize_or_zero(),
+            (c - b).normalize_or_zero(),
+            (a - c).normalize_or_zero(),
+        );
+        [
+            acos((-ca).dot(ab).clamp(-1.0, 1.0)),
+            acos((-ab).dot(bc).clamp(-1.0, 1.0)),
+            acos((-bc).dot(ca).clamp(-1.0, 1.0)),
+        ]
+    }
+
+    #[test]
+    fn corner_angles_in_lanes_are_the_scalar_bits() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let mut cases = vec![
+            // Degenerate: a repeated corner, all three equal, collinear.
+            [[0.0; 3], [0.0; 3], [1.0, 2.0, 3.0]],
+            [[1.0; 3], [1.0; 3], [1.0; 3]],
+            [[0.0; 3], [1.0, 1.0, 0.0], [2.0, 2.0, 0.0]],
+            // Right, obtuse, tiny and huge triangles.
+            [[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            [[0.0; 3], [1.0, 0.0, 0.0], [-5.0, 0.1, 0.0]],
+            [[0.0; 3], [1e-20, 0.0, 0.0], [0.0, 1e-20, 0.0]],
+            [[-1e37, 0.0, 0.0], [1e37, 0.0, 0.0], [0.0, 1e37, 3e36]],
+        ];
+        for _ in 0..20_000 {
+            let scale = 10f32.powi((next() * 8.0) as i32);
+            cases.push([0, 1, 2].map(|_| [next() * scale, next() * scale, next() * scale]));
+        }
+        for [a, b, c] in cases {
+            let lanes = corner_angles(a, b, c);
+            let scalar = corner_angles_scalar(a, b, c);
+            assert_eq!(
+                lanes[..3].iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                scalar.map(f32::to_bits),
+                "{a:?} {b:?} {c:?}: {lanes:?} against {scalar:?}"
+            );
+        }
     }
 
     #[test]

@@ -22,7 +22,7 @@ use glam::Vec3;
 use super::raster::{Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::lighting::{
-    unit, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
+    unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
 };
 use crate::shading::{Lighting, Material, Surface};
 use crate::simd::{self, F4, U4};
@@ -545,6 +545,7 @@ impl LaneTri {
 }
 
 /// What every run of a tile's lanes path shares.
+#[derive(Clone, Copy)]
 struct LaneRun<'a> {
     params: &'a Lighting,
     lights: &'a LaneLights,
@@ -590,28 +591,37 @@ fn shade_lanes(
         view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
         base: simd::splat3(params.base),
     };
+    // The default look's exponents (shininess 32, fresnel power 5) as
+    // straight-line code, without the two per-chunk dispatches on them
+    // (bunny 500² render of a cached model 15.47 → 15.39 M fuel).
+    let default_powers =
+        params.material.shininess == Exponent::Squarings(5) && params.fresnel.1 == Exponent::Int(5);
     macro_rules! tile {
-        ($($p:literal, $l:literal, $c:literal, $one:pat => $o:literal);*) => {
-            match (perspective, lights.points, colors, lights.count == 1) {
-                $(($p, $l, $c, $one) => shade_lanes_tile::<$p, $l, $c, $o>(setup, surface, &ctx, rect, ids, out),)*
+        ($($p:literal, $l:literal, $c:literal, $one:pat, $d:pat => $o:literal, $od:literal);*) => {
+            match (perspective, lights.points, colors, lights.count == 1, default_powers) {
+                $(($p, $l, $c, $one, $d) => shade_lanes_tile::<$p, $l, $c, $o, $od>(setup, surface, &ctx, rect, ids, out),)*
             }
         };
     }
-    tile!(true, false, false, true => true; false, false, false, true => true;
-          true, false, false, false => false; false, false, false, false => false;
-          true, false, true, _ => false; true, true, false, _ => false; true, true, true, _ => false;
-          false, false, true, _ => false; false, true, false, _ => false; false, true, true, _ => false);
+    tile!(true, false, false, true, true => true, true; false, false, false, true, true => true, true;
+          true, false, false, true, false => true, false; false, false, false, true, false => true, false;
+          true, false, false, false, _ => false, false; false, false, false, false, _ => false, false;
+          true, false, true, _, _ => false, false; true, true, false, _, _ => false, false;
+          true, true, true, _, _ => false, false; false, false, true, _, _ => false, false;
+          false, true, false, _, _ => false, false; false, true, true, _, _ => false, false);
 }
 
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
 /// some point light or none, colours from the file or not, one light or
-/// more.
+/// more, the default exponents or any (`DEFAULT_POWERS`, see
+/// [`Lighting::light_lanes`]).
 #[inline(never)]
 fn shade_lanes_tile<
     const PERSPECTIVE: bool,
     const POINTS: bool,
     const COLORS: bool,
     const ONE: bool,
+    const DEFAULT_POWERS: bool,
 >(
     setup: &Setup,
     surface: &Surface,
@@ -621,7 +631,14 @@ fn shade_lanes_tile<
     out: [&mut &mut [f32]; 3],
 ) {
     let (ox, oy, tw, th) = rect;
+    // The output slices, the run context and the material in locals: read
+    // through memory, each run reloaded them after the call to
+    // `LaneTri::new`, which might have written there (bunny 500² render of
+    // a cached model 15.75 → 15.47 M fuel, a run 102 → 83).
     let [r, g, b] = out;
+    let (r, g, b): (&mut [f32], &mut [f32], &mut [f32]) = (r, g, b);
+    let ctx = *ctx;
+    let material = ctx.params.material;
     let one = 256i64;
     let tw = tw as usize;
     // The ids apart from the data, so a slot's check reads one u32 array
@@ -654,11 +671,12 @@ fn shade_lanes_tile<
             // The run's samples, and the chunk reach of the row.
             let (lo, hi) = (row + x, row + end);
             let room = (row + tw - lo).min(4 * (end - x).div_ceil(4));
-            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE>(
-                ctx,
+            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE, DEFAULT_POWERS>(
+                &ctx,
+                &material,
                 &start,
                 &tri.step,
-                [r, g, b],
+                [&mut *r, &mut *g, &mut *b],
                 lo,
                 hi,
                 lo + room,
@@ -678,8 +696,10 @@ fn shade_lanes_run<
     const POINTS: bool,
     const COLORS: bool,
     const ONE: bool,
+    const DEFAULT_POWERS: bool,
 >(
     ctx: &LaneRun,
+    material: &Material,
     start: &[F4; GROUPS],
     step: &[F4; GROUPS],
     out: [&mut [f32]; 3],
@@ -689,7 +709,6 @@ fn shade_lanes_run<
 ) {
     let [r, g, b] = out;
     let lights = ctx.lights;
-    let material = ctx.params.material;
     let line = |q: usize, i: F4| quantity(start, q).add(quantity(step, q).mul(i));
     let offsets = F4::new(0.0, 1.0, 2.0, 3.0);
     // A run has a sample at least (lo < hi): tested at the end.
@@ -716,7 +735,7 @@ fn shade_lanes_run<
         };
         let c = ctx
             .params
-            .light_lanes::<POINTS, ONE>(lights, base, p, n, v, &material);
+            .light_lanes::<POINTS, ONE, DEFAULT_POWERS>(lights, base, p, n, v, material);
         let left = hi - at;
         if at + 4 <= reach {
             let mask = U4::first(left);

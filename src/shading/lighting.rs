@@ -805,9 +805,11 @@ impl Lighting {
     /// shade pass's loop for every light list it packs (see `shade.rs`).
     /// `POINTS`: some light has a position (`lights.points`); without,
     /// the point-light code is not in the loop at all. `ONE`: there is
-    /// exactly one light, and no loop.
+    /// exactly one light, and no loop. `DEFAULT_POWERS`: the shininess is
+    /// 32 (`Squarings(5)`) and the fresnel power 5 (`Int(5)`), computed
+    /// without a dispatch on them.
     #[inline(always)]
-    pub fn light_lanes<const POINTS: bool, const ONE: bool>(
+    pub fn light_lanes<const POINTS: bool, const ONE: bool, const DEFAULT_POWERS: bool>(
         &self,
         lights: &LaneLights,
         base: [F4; 3],
@@ -818,7 +820,12 @@ impl Lighting {
     ) -> [F4; 3] {
         let zero = F4::zero();
         let lit_spec = m.specular > 0.0;
-        let (mut diffuse, mut spec) = ([zero; 3], [zero; 3]);
+        // The sums start at −0, the identity of addition (−0 + x is x for
+        // every x, +0 too), so the first light's term is not added to a
+        // zero: six adds fewer a chunk under one light (bunny 500² render
+        // of a cached model 15.39 → 15.21 M fuel). Only a zero's sign can differ
+        // from starting at +0, which no later step distinguishes.
+        let (mut diffuse, mut spec) = ([F4::splat(-0.0); 3], [F4::splat(-0.0); 3]);
         let count = if ONE { 1 } else { lights.count };
         for s in &lights.lights[..count] {
             let (l, atten) = if POINTS && s.point {
@@ -843,7 +850,12 @@ impl Lighting {
                 let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
                 let hinv = simd::dot(h, h).rsqrt_or_zero();
                 let ndh = simd::dot(n, h).mul(hinv).pos();
-                let x = F4::splat(m.specular).mul(m.shininess.pow_lanes(ndh));
+                let power = if DEFAULT_POWERS {
+                    pow_const::<32>(ndh)
+                } else {
+                    m.shininess.pow_lanes(ndh)
+                };
+                let x = F4::splat(m.specular).mul(power);
                 add_lit(&mut spec, s.radiance, x, atten, lit);
             }
         }
@@ -862,7 +874,12 @@ impl Lighting {
             let one = F4::splat(1.0);
             let c = simd::dot(n, v).pos();
             let c = c.lt(one).select_f(c, one);
-            F4::splat(self.fresnel.0).mul(self.fresnel.1.pow_lanes(one.sub(c)))
+            let power = if DEFAULT_POWERS {
+                pow_const::<5>(one.sub(c))
+            } else {
+                self.fresnel.1.pow_lanes(one.sub(c))
+            };
+            F4::splat(self.fresnel.0).mul(power)
         } else {
             zero
         };
@@ -1194,7 +1211,7 @@ mod tests {
                 let f4 = |g: &dyn Fn(usize) -> f32| F4::new(g(0), g(1), g(2), g(3));
                 let vec4 =
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
-                let c = p.light_lanes::<true, false>(
+                let c = p.light_lanes::<true, false, false>(
                     &lanes_of,
                     [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
                     vec4(&|j| s[j].1),
