@@ -819,7 +819,12 @@ mod tests {
 
     /// Shades the sheet under the default camera through the lanes path and
     /// through the scalar every-light path; returns the largest difference.
-    fn lanes_against_scalar(lights: Vec<Source>, colors: bool, perspective: bool) -> f32 {
+    fn lanes_against_scalar(
+        lights: Vec<Source>,
+        colors: bool,
+        perspective: bool,
+        (shininess, fresnel): (f32, f32),
+    ) -> f32 {
         let mesh = sheet();
         let frame = FrameSize {
             width: 80,
@@ -844,9 +849,9 @@ mod tests {
         }
         let mut params = Lighting::new(&config, &camera, &mesh);
         params.lights = lights;
-        params.material = Material::new(0.5, 32.0, 0.15);
+        params.material = Material::new(0.5, shininess, 0.15);
         params.hemisphere = Some(([0.8, 0.8, 1.0], [0.4, 0.3, 0.2]));
-        params.fresnel = (0.3, Exponent::new(5.0));
+        params.fresnel = (0.3, Exponent::new(fresnel));
         if !perspective {
             params.view_dir = Some([0.1, -0.2, 1.0]);
         }
@@ -905,16 +910,21 @@ mod tests {
             point([-2.0, 1.0, 2.0], [0.3, 1.0, 0.3]),
             directional([0.0, 1.0, 0.2], [0.1, 0.1, 0.5]),
         ];
-        for lights in [key, three] {
-            for colors in [false, true] {
-                for perspective in [true, false] {
-                    let worst = lanes_against_scalar(lights.clone(), colors, perspective);
-                    // Rounding only: far below one 8-bit step.
-                    assert!(
-                        worst < 2e-5,
-                        "{} lights, colours {colors}, perspective {perspective}: {worst}",
-                        lights.len()
-                    );
+        // The default exponents (their own code under one light) and others.
+        for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
+            for lights in [&key, &three] {
+                for colors in [false, true] {
+                    for perspective in [true, false] {
+                        let worst =
+                            lanes_against_scalar(lights.clone(), colors, perspective, powers);
+                        // Rounding only: far below one 8-bit step.
+                        assert!(
+                            worst < 2e-5,
+                            "{} lights, colours {colors}, perspective {perspective}, \
+                             powers {powers:?}: {worst}",
+                            lights.len()
+                        );
+                    }
                 }
             }
         }
