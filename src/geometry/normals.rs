@@ -145,72 +145,27 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
     };
     // The id of a shared vertex's normal.
     let mut id_of = vec![0u32; nv];
-    // Per vertex, its faces' normals and angle-weighted normals in the
-    // order of `incident`, gathered once for the tests and sums below.
-    let mut ring: Vec<(Vec3, Vec3)> = Vec::new();
-    // Per vertex, the normals emitted so far (dedupe within the vertex).
-    let mut local: Vec<(Vec3, u32)> = Vec::new();
+    let mut ring = Ring {
+        incident: &incident,
+        start: &start,
+        fnorm: &fnorm,
+        weight: &weight,
+        whole: &whole,
+        cos_half,
+        cos_crease,
+        faces: Vec::new(),
+        local: Vec::new(),
+    };
+    // The other vertices through an opaque call: inlined, their code sat
+    // in a block of this loop that wasmi charged every vertex for (bunny
+    // `Surface::new` 2.43 → 2.21 M fuel).
+    let split = std::hint::black_box(Ring::split as fn(&mut _, _, &mut _));
     for v in 0..nv {
         if let (true, Some(m)) = (shared[v], mean[v]) {
             id_of[v] = out.normals.len() as u32;
             out.normals.push(m.to_array());
-            continue;
-        }
-        let around = &incident[start[v] as usize..start[v + 1] as usize];
-        ring.clear();
-        ring.extend(around.iter().map(|&c| {
-            let n = fnorm[(c / 3) as usize];
-            (n, n * weight[c as usize])
-        }));
-        let Some(&(n0, _)) = ring.first() else {
-            continue;
-        };
-        let one_normal = if ring.iter().all(|&(n, _)| n0.dot(n) >= cos_half) {
-            // As above with the first face as the centre; `whole[v]` does
-            // not normalise (zero weights), and its normal is that face's.
-            Some(whole[v].try_normalize().unwrap_or(n0))
-        } else if ring
-            .iter()
-            .enumerate()
-            .all(|(i, &(n, _))| ring[i..].iter().all(|&(m, _)| n.dot(m) >= cos_crease))
-        {
-            // Every pair of faces within the crease angle (each face with
-            // itself too: a degenerate one has a zero normal): each
-            // corner's sum below would be the whole one, so one normal.
-            whole[v].try_normalize()
         } else {
-            None
-        };
-        if let Some(n) = one_normal {
-            let id = out.normals.len() as u32;
-            out.normals.push(n.to_array());
-            for &c in around {
-                out.corners[(c / 3) as usize][(c % 3) as usize] = id;
-            }
-            continue;
-        }
-        local.clear();
-        for (&c, &(nf, _)) in around.iter().zip(&ring) {
-            let mut sum = Vec3::ZERO;
-            for &(m, w) in &ring {
-                if nf.dot(m) >= cos_crease {
-                    sum += w;
-                }
-            }
-            let n = sum.try_normalize().unwrap_or(nf);
-            let id = match local
-                .iter()
-                .find(|(m, _)| (*m - n).length_squared() < 1e-12)
-            {
-                Some(&(_, id)) => id,
-                None => {
-                    let id = out.normals.len() as u32;
-                    out.normals.push(n.to_array());
-                    local.push((n, id));
-                    id
-                }
-            };
-            out.corners[(c / 3) as usize][(c % 3) as usize] = id;
+            split(&mut ring, v, &mut out);
         }
     }
     for (t, ids) in faces.iter().zip(out.corners.iter_mut()) {
@@ -221,6 +176,88 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
         }
     }
     out
+}
+
+/// What [`corner_normals`] knows of the vertices whose faces are not all
+/// within half the crease angle of their mean normal.
+struct Ring<'a> {
+    /// Per vertex, its (face, corner) entries `incident[start[v]..start[v + 1]]`.
+    incident: &'a [u32],
+    start: &'a [u32],
+    fnorm: &'a [Vec3],
+    weight: &'a [f32],
+    whole: &'a [Vec3],
+    cos_half: f32,
+    cos_crease: f32,
+    /// The vertex's faces' normals and angle-weighted normals in the order
+    /// of `incident`, gathered once for the tests and sums below.
+    faces: Vec<(Vec3, Vec3)>,
+    /// The normals the vertex has emitted so far (dedupe within the vertex).
+    local: Vec<(Vec3, u32)>,
+}
+
+impl Ring<'_> {
+    /// Vertex `v`'s corner normals, appended to `out.normals` and set in
+    /// `out.corners`.
+    fn split(&mut self, v: usize, out: &mut CornerNormals) {
+        let around = &self.incident[self.start[v] as usize..self.start[v + 1] as usize];
+        self.faces.clear();
+        self.faces.extend(around.iter().map(|&c| {
+            let n = self.fnorm[(c / 3) as usize];
+            (n, n * self.weight[c as usize])
+        }));
+        let Some(&(n0, _)) = self.faces.first() else {
+            return;
+        };
+        let one_normal = if self.faces.iter().all(|&(n, _)| n0.dot(n) >= self.cos_half) {
+            // As above with the first face as the centre; `whole[v]` does
+            // not normalise (zero weights), and its normal is that face's.
+            Some(self.whole[v].try_normalize().unwrap_or(n0))
+        } else if self.faces.iter().enumerate().all(|(i, &(n, _))| {
+            self.faces[i..]
+                .iter()
+                .all(|&(m, _)| n.dot(m) >= self.cos_crease)
+        }) {
+            // Every pair of faces within the crease angle (each face with
+            // itself too: a degenerate one has a zero normal): each
+            // corner's sum below would be the whole one, so one normal.
+            self.whole[v].try_normalize()
+        } else {
+            None
+        };
+        if let Some(n) = one_normal {
+            let id = out.normals.len() as u32;
+            out.normals.push(n.to_array());
+            for &c in around {
+                out.corners[(c / 3) as usize][(c % 3) as usize] = id;
+            }
+            return;
+        }
+        self.local.clear();
+        for (&c, &(nf, _)) in around.iter().zip(&self.faces) {
+            let mut sum = Vec3::ZERO;
+            for &(m, w) in &self.faces {
+                if nf.dot(m) >= self.cos_crease {
+                    sum += w;
+                }
+            }
+            let n = sum.try_normalize().unwrap_or(nf);
+            let id = match self
+                .local
+                .iter()
+                .find(|(m, _)| (*m - n).length_squared() < 1e-12)
+            {
+                Some(&(_, id)) => id,
+                None => {
+                    let id = out.normals.len() as u32;
+                    out.normals.push(n.to_array());
+                    self.local.push((n, id));
+                    id
+                }
+            };
+            out.corners[(c / 3) as usize][(c % 3) as usize] = id;
+        }
+    }
 }
 
 #[cfg(test)]

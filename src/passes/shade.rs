@@ -572,7 +572,10 @@ struct LaneRun<'a> {
 /// chunk, the default bunny's 19.6k chunks cost about 380 fuel each
 /// (`shade` 12.6 → 10.5 M fuel at 500²). (A one-light copy for the
 /// colour path too measured the default at 10.4 M against 9.4: wasm-opt
-/// laid the copies out otherwise.)
+/// laid the copies out otherwise. Each case called through an opaque
+/// pointer, so that wasmi translates only the one a render uses, saved
+/// 0.9 M of the first call's translation and cost as much in the render:
+/// apart, the chunk's code came out at 213 fuel against 187.)
 fn shade_lanes(
     setup: &Setup,
     surface: &Surface,
