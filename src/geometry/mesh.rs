@@ -5,8 +5,8 @@ use std::sync::{Arc, OnceLock};
 use glam::Vec3;
 
 use super::curvature::{mean_curvature, Curvature};
-use super::normals::{corner_normals, face_normals, CornerNormals, CREASE_DEGREES};
-use super::orient::is_inside_out;
+use super::normals::{corner_normals, face_normals_and_volume, CornerNormals, CREASE_DEGREES};
+use super::orient::encloses_negative;
 
 /// A triangle mesh (or a point set, when `indices` is empty) with one `Vec`
 /// per attribute.
@@ -71,18 +71,29 @@ impl PartialEq for Mesh {
 }
 
 impl Mesh {
-    /// Unit face normals, computed once.
+    /// Unit face normals, computed once (with [`Mesh::is_inside_out`]).
     pub fn face_normals(&self) -> Arc<Vec<Vec3>> {
         self.face_normals
-            .get_or_init(|| Arc::new(crate::probe::within("face normals", || face_normals(self))))
+            .get_or_init(|| {
+                let (normals, volume) = self.oriented_normals();
+                let _ = self.inside_out.set(encloses_negative(self, volume));
+                Arc::new(normals)
+            })
             .clone()
     }
 
-    /// Whether the closed surface is wound clockwise seen from outside, computed once.
+    /// Whether the closed surface is wound clockwise seen from outside,
+    /// computed once (with [`Mesh::face_normals`]).
     pub fn is_inside_out(&self) -> bool {
-        *self
-            .inside_out
-            .get_or_init(|| crate::probe::within("inside out", || is_inside_out(self)))
+        *self.inside_out.get_or_init(|| {
+            let (normals, volume) = self.oriented_normals();
+            let _ = self.face_normals.set(Arc::new(normals));
+            encloses_negative(self, volume)
+        })
+    }
+
+    fn oriented_normals(&self) -> (Vec<Vec3>, f64) {
+        crate::probe::within("face normals", || face_normals_and_volume(self))
     }
 
     /// Mean curvature per vertex, computed once.

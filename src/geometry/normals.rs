@@ -27,13 +27,27 @@ pub struct CornerNormals {
 /// normal becomes zero, the face unlit) for edges under about 1e-11 or over
 /// about 4e9 units.
 pub fn face_normals(mesh: &Mesh) -> Vec<Vec3> {
-    mesh.indices
+    face_normals_and_volume(mesh).0
+}
+
+/// [`face_normals`] and the signed volume the faces enclose (the sum of
+/// a·((b − a) × (c − a)) / 6, equal to [`super::orient::signed_volume`]'s
+/// a·(b × c) / 6 up to rounding) from the same cross products: the
+/// orientation test costs 6 more operations a face instead of a pass of
+/// its own (bunny first call 25.66 → 25.46 M wasm fuel).
+pub fn face_normals_and_volume(mesh: &Mesh) -> (Vec<Vec3>, f64) {
+    let mut six_volume = 0.0;
+    let normals = mesh
+        .indices
         .iter()
         .map(|t| {
             let [a, b, c] = t.map(|i| Vec3::from_array(mesh.positions[i as usize]).as_dvec3());
-            (b - a).cross(c - a).normalize_or_zero().as_vec3()
+            let cross = (b - a).cross(c - a);
+            six_volume += a.dot(cross);
+            cross.normalize_or_zero().as_vec3()
         })
-        .collect()
+        .collect();
+    (normals, six_volume / 6.0)
 }
 
 /// The angles at a triangle's three corners `a`, `b`, `c` in lanes 0–2

@@ -28,6 +28,12 @@ pub fn signed_volume(mesh: &Mesh) -> f64 {
 /// Whether the mesh encloses a clearly negative volume: inside out. An open
 /// sheet (volume near zero next to its bounding box) is never flipped.
 pub fn is_inside_out(mesh: &Mesh) -> bool {
+    encloses_negative(mesh, signed_volume(mesh))
+}
+
+/// Whether `volume`, the signed volume `mesh` encloses, is clearly
+/// negative next to its bounding box: [`is_inside_out`].
+pub fn encloses_negative(mesh: &Mesh, volume: f64) -> bool {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in &mesh.positions {
         for k in 0..3 {
@@ -37,8 +43,7 @@ pub fn is_inside_out(mesh: &Mesh) -> bool {
     }
     let diag2: f64 = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum();
     let scale = diag2.sqrt().powi(3);
-    let v = signed_volume(mesh);
-    scale > 0.0 && v < -1e-3 * scale
+    scale > 0.0 && volume < -1e-3 * scale
 }
 
 #[cfg(test)]
@@ -68,6 +73,24 @@ mod tests {
         assert!((signed_volume(&tetra(false)) - 1.0 / 6.0).abs() < 1e-7);
         assert!(!is_inside_out(&tetra(false)));
         assert!(is_inside_out(&tetra(true)));
+    }
+
+    #[test]
+    fn the_mesh_caches_both_answers_in_either_order() {
+        for flip in [false, true] {
+            let first_normals = tetra(flip);
+            let normals = first_normals.face_normals();
+            assert_eq!(
+                *normals,
+                crate::geometry::normals::face_normals(&first_normals)
+            );
+            assert_eq!(first_normals.is_inside_out(), flip);
+            let first_orientation = tetra(flip);
+            assert_eq!(first_orientation.is_inside_out(), flip);
+            assert_eq!(first_orientation.face_normals(), normals);
+        }
+        let (_, volume) = crate::geometry::normals::face_normals_and_volume(&tetra(true));
+        assert!((volume + 1.0 / 6.0).abs() < 1e-12, "{volume}");
     }
 
     #[test]
