@@ -49,7 +49,17 @@ pub fn add(
         let [r, g, b] = &mut out[..] else {
             crate::bail!("shade: expected 3 channels")
         };
-        shade_tile(&setup, &surface, &params, (ox, oy, tw, th), ids, [r, g, b]);
+        // Through an opaque pointer: inlined here, the lanes path's code
+        // came out slower (bunny 500² render of a cached model 15.21 →
+        // 15.94 M fuel).
+        std::hint::black_box(shade_tile as fn(_, _, _, _, _, _))(
+            &*setup,
+            &*surface,
+            &params,
+            (ox, oy, tw, th),
+            ids,
+            [r, g, b],
+        );
         Ok(())
     });
     color
@@ -64,18 +74,38 @@ pub fn shade_tile(
     ids: &[u32],
     out: [&mut &mut [f32]; 3],
 ) {
+    if surface.face_material.is_none() {
+        if let Some(lights) = LaneLights::of(params) {
+            shade_lanes(setup, surface, params, &lights, rect, ids, out);
+            return;
+        }
+    }
+    // The scalar paths in a function of their own, called through an
+    // opaque pointer so that no optimiser merges it back: wasmi translates
+    // a function when it is first called, and in this one the scalar
+    // paths' 74 KB of code cost every first call 0.6 M fuel (bunny 25.46
+    // → 24.86 M) whether they ran or not.
+    std::hint::black_box(shade_scalar as fn(_, _, _, _, _, _))(
+        setup, surface, params, rect, ids, out,
+    );
+}
+
+/// [`shade_tile`] on the per-sample path: every lighting the lanes path
+/// does not take.
+fn shade_scalar(
+    setup: &Setup,
+    surface: &Surface,
+    params: &Lighting,
+    rect: (u32, u32, u32, u32),
+    ids: &[u32],
+    out: [&mut &mut [f32]; 3],
+) {
     // One copy of the loop per lighting function, so the default light's
     // is straight-line code.
     macro_rules! run {
         ($shader:expr) => {
             shade_run(setup, surface, params, rect, ids, out, &$shader)
         };
-    }
-    if surface.face_material.is_none() {
-        if let Some(lights) = LaneLights::of(params) {
-            shade_lanes(setup, surface, params, &lights, rect, ids, out);
-            return;
-        }
     }
     match (params.key_light(), params.model, params.sss.is_some()) {
         (Some(key), _, _) => run!(Key(params, key)),
