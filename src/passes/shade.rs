@@ -439,26 +439,35 @@ const GROUPS: usize = QUANTITIES.div_ceil(4);
 /// needs only the numerators' directions: the normal Σ λ_k n_k is
 /// normalised anyway, so its numerator Σ e_k (n_k / w_k) serves; the view
 /// vector eye − p likewise; only points (for point lights) and colours are
-/// divided by Σ e_k / w_k. Along a row each is one add per sample.
+/// divided by Σ e_k / w_k. Each sum is linear in the sample position, so
+/// it is kept as its value at the sub-triangle's vertex 0 and its changes
+/// one sample right and one fixed-point unit down: a run's start is two
+/// multiply-adds a group (with the three edge functions evaluated in i64
+/// and weighted, a run of the bunny cost 91 wasm fuel, so 63: its render of
+/// a cached model 15.17 → 14.87 M fuel at 500², 127.1 → 125.0 M at 2000²;
+/// the colours moved by rounding only, the reference configs' 8-bit images
+/// not at all).
 #[derive(Clone, Copy)]
 struct LaneTri {
-    /// Per edge function k: its edge's start (x, y) and direction (dx, dy),
-    /// fixed point: e_k = dx·(sy − y) − dy·(sx − x).
-    start: [[i64; 2]; 3],
-    dir: [[i64; 2]; 3],
-    /// `weight[g][k]`: W_k of the quantities of group g.
-    weight: [[F4; 3]; GROUPS],
+    /// Vertex 0 (fixed point).
+    x0: i64,
+    y0: i64,
+    /// Each quantity at vertex 0, by group.
+    origin: [F4; GROUPS],
     /// Each quantity's change one sample right, by group.
     step: [F4; GROUPS],
+    /// Each quantity's change one fixed-point unit down, by group.
+    down: [F4; GROUPS],
 }
 
 impl Default for LaneTri {
     fn default() -> LaneTri {
         LaneTri {
-            start: [[0; 2]; 3],
-            dir: [[0; 2]; 3],
-            weight: [[F4::zero(); 3]; GROUPS],
+            x0: 0,
+            y0: 0,
+            origin: [F4::zero(); GROUPS],
             step: [F4::zero(); GROUPS],
+            down: [F4::zero(); GROUPS],
         }
     }
 }
@@ -498,17 +507,15 @@ impl LaneTri {
             None => [Vec3::from_array(params.base); 3],
         };
         let (x, y) = (setup.xs[sub], setup.ys[sub]);
-        let mut lt = LaneTri::default();
-        for (k, (i, j)) in [(1usize, 2usize), (2, 0), (0, 1)].into_iter().enumerate() {
-            lt.start[k] = [x[i] as i64, y[i] as i64];
-            lt.dir[k] = [x[j] as i64 - x[i] as i64, y[j] as i64 - y[i] as i64];
-        }
+        // Edge function k, of the edge from vertex i to vertex j, is
+        // e_k = dx·(sy − y_i) − dy·(sx − x_i) with (dx, dy) = v_j − v_i.
+        let dir = [(1usize, 2usize), (2, 0), (0, 1)]
+            .map(|(i, j)| [x[j] as i64 - x[i] as i64, y[j] as i64 - y[i] as i64]);
         // Twice the signed area: e_0 at vertex 0 (where e_1 = e_2 = 0), the
         // sum of the three anywhere. Dividing by it and by the largest 1/w
         // keeps every sum near 1 at any scale of model and frame.
-        let [ax, ay] = lt.start[0];
-        let [dx, dy] = lt.dir[0];
-        let area2 = dx * (y[0] as i64 - ay) - dy * (x[0] as i64 - ax);
+        let [dx, dy] = dir[0];
+        let area2 = dx * (y[0] as i64 - y[1] as i64) - dy * (x[0] as i64 - x[1] as i64);
         let iw = setup.inv_w[sub];
         let iw_max = if iw[0] > iw[1] { iw[0] } else { iw[1] };
         let iw_max = if iw_max > iw[2] { iw_max } else { iw[2] };
@@ -549,28 +556,32 @@ impl LaneTri {
                 weight[k][QC..QC + 3].copy_from_slice(&(base[k] * f).to_array());
             }
         }
+        // Σ_k W_k·c_k for the edge functions' coefficients c_k.
+        let sum = |c: [f32; 3]| -> [f32; QUANTITIES] {
+            std::array::from_fn(|q| c[0] * weight[0][q] + c[1] * weight[1][q] + c[2] * weight[2][q])
+        };
         let one = 256i64;
-        let de = [0, 1, 2].map(|k| (-lt.dir[k][1] * one) as f32);
-        let step = std::array::from_fn(|q| {
-            de[0] * weight[0][q] + de[1] * weight[1][q] + de[2] * weight[2][q]
-        });
-        let packed = weight.map(groups);
-        lt.weight = std::array::from_fn(|g| [0, 1, 2].map(|k| packed[k][g]));
-        lt.step = groups(step);
-        lt
+        LaneTri {
+            x0: x[0] as i64,
+            y0: y[0] as i64,
+            origin: groups(sum([area2 as f32, 0.0, 0.0])),
+            step: groups(sum(dir.map(|[_, dy]| (-dy * one) as f32))),
+            down: groups(sum(dir.map(|[dx, _]| dx as f32))),
+        }
     }
 
     /// Every quantity at the sample centre (`sx`, `sy`) (fixed point), by
-    /// group: the same sums as lane-by-lane scalars, three groups at a time
-    /// (bunny 500² `shade` 8.6 → 8.2 M wasm fuel).
+    /// group, three groups at a time.
     #[inline(always)]
     fn at(&self, sx: i64, sy: i64) -> [F4; GROUPS] {
-        let e = [0, 1, 2].map(|k| {
-            let ([x, y], [dx, dy]) = (self.start[k], self.dir[k]);
-            F4::splat((dx * (sy - y) - dy * (sx - x)) as f32)
-        });
-        self.weight
-            .map(|w| e[0].mul(w[0]).add(e[1].mul(w[1])).add(e[2].mul(w[2])))
+        // In samples right (exact: a multiple of 1/256) and units down.
+        let right = F4::splat((sx - self.x0) as f32 * (1.0 / 256.0));
+        let down = F4::splat((sy - self.y0) as f32);
+        std::array::from_fn(|g| {
+            self.origin[g]
+                .add(self.step[g].mul(right))
+                .add(self.down[g].mul(down))
+        })
     }
 }
 
