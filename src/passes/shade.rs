@@ -556,17 +556,25 @@ impl LaneTri {
                 weight[k][QC..QC + 3].copy_from_slice(&(base[k] * f).to_array());
             }
         }
-        // Σ_k W_k·c_k for the edge functions' coefficients c_k.
-        let sum = |c: [f32; 3]| -> [f32; QUANTITIES] {
-            std::array::from_fn(|q| c[0] * weight[0][q] + c[1] * weight[1][q] + c[2] * weight[2][q])
+        // Σ_k W_k·c_k for the edge functions' coefficients c_k, in lanes
+        // (as scalars, quantity by quantity and then packed: the bunny's
+        // render of a cached model 14.87 → 14.71 M wasm fuel).
+        let weight = weight.map(groups);
+        let sum = |c: [f32; 3]| -> [F4; GROUPS] {
+            std::array::from_fn(|g| {
+                F4::splat(c[0])
+                    .mul(weight[0][g])
+                    .add(F4::splat(c[1]).mul(weight[1][g]))
+                    .add(F4::splat(c[2]).mul(weight[2][g]))
+            })
         };
         let one = 256i64;
         LaneTri {
             x0: x[0] as i64,
             y0: y[0] as i64,
-            origin: groups(sum([area2 as f32, 0.0, 0.0])),
-            step: groups(sum(dir.map(|[_, dy]| (-dy * one) as f32))),
-            down: groups(sum(dir.map(|[dx, _]| dx as f32))),
+            origin: sum([area2 as f32, 0.0, 0.0]),
+            step: sum(dir.map(|[_, dy]| (-dy * one) as f32)),
+            down: sum(dir.map(|[dx, _]| dx as f32)),
         }
     }
 
