@@ -789,7 +789,16 @@ fn shade_lanes_run<
             .params
             .light_lanes::<POINTS, ONE, DEFAULT_POWERS>(lights, base, p, n, v, material);
         let left = hi - at;
-        if at + 4 <= reach {
+        if left >= 4 {
+            // A whole chunk of the run: no mask (bunny render of a cached
+            // model 500² 14.71 → 14.78 M fuel, its runs being short, 2000²
+            // 124.7 → 120.7 M, aa 4 100.6 → 96.2 M).
+            for (c, plane) in c.into_iter().zip([&mut *r, &mut *g, &mut *b]) {
+                if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[at..at + 4]) {
+                    c.store(d);
+                }
+            }
+        } else if at + 4 <= reach {
             let mask = U4::first(left);
             c[0].store_where(mask, r, at);
             c[1].store_where(mask, g, at);
