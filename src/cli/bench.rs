@@ -481,7 +481,7 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         ));
         report.push_str(&pass_table(
             "\n## Fuel of the first call\n\nThe first render on a fresh `fuel-probe` plugin, in Mfuel: \
-             each span's execution (`corner normals`, `face normals`, `inside out` run inside `build`), \
+             each span's execution (`corner normals` and `face normals`, which includes the inside-out test, run inside `build`), \
              *translation*: wasmi translating each function the call runs on its first call \
              (7 fuel per byte of its body), *other*: outside every span, *total*: the call as Typst \
              makes it.\n\n",
