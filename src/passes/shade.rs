@@ -762,11 +762,13 @@ fn shade_lanes_run<
     let [r, g, b] = out;
     let lights = ctx.lights;
     let line = |q: usize, i: F4| quantity(start, q).add(quantity(step, q).mul(i));
-    let offsets = F4::new(0.0, 1.0, 2.0, 3.0);
+    // The lanes' offsets from `lo`, stepped by four a chunk (small
+    // integers, exact in f32; made from `at` each chunk: bunny 500² render
+    // of a cached model 14.78 → 14.77 M fuel, 2000² 120.7 → 120.1 M).
+    let mut k = F4::new(0.0, 1.0, 2.0, 3.0);
     // A run has a sample at least (lo < hi): tested at the end.
     let mut at = lo;
     loop {
-        let k = F4::splat((at - lo) as f32).add(offsets);
         let n = simd::unit([line(QN, k), line(QN + 1, k), line(QN + 2, k)]);
         let q = [line(QV, k), line(QV + 1, k), line(QV + 2, k)];
         let v = if PERSPECTIVE { simd::unit(q) } else { ctx.view };
@@ -813,6 +815,7 @@ fn shade_lanes_run<
         if at >= hi {
             break;
         }
+        k = k.add(F4::splat(4.0));
     }
 }
 
