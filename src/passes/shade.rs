@@ -582,7 +582,9 @@ impl LaneTri {
     /// group, three groups at a time.
     #[inline(always)]
     fn at(&self, sx: i64, sy: i64) -> [F4; GROUPS] {
-        // In samples right (exact: a multiple of 1/256) and units down.
+        // In samples right (a multiple of 1/256, exact in f32 below 2^16
+        // samples; the guard band keeps a vertex within about 2.5 frame
+        // widths of any sample it covers) and fixed-point units down.
         let right = F4::splat((sx - self.x0) as f32 * (1.0 / 256.0));
         let down = F4::splat((sy - self.y0) as f32);
         std::array::from_fn(|g| {
