@@ -619,7 +619,7 @@ struct LaneRun<'a> {
 /// the idle lanes of short runs do.)
 ///
 /// One copy of the tile loop per (perspective, point lights, colours, one
-/// light), so a chunk runs only its own case's code: with them decided per
+/// light, default exponents), so a chunk runs its own case's code: decided per
 /// chunk, the default bunny's 19.6k chunks cost about 380 fuel each
 /// (`shade` 12.6 → 10.5 M fuel at 500²). (A one-light copy for the
 /// colour path too measured the default at 10.4 M against 9.4: wasm-opt
