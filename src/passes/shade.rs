@@ -9,7 +9,7 @@
 //! per sample but the triangle id, so flat shading allocates no normal plane.
 //! Blinn-Phong under 1–4 directional or point lights without translucency
 //! (the default and the reference's multi-light example) takes the lanes
-//! path: four samples at once, one per v128 lane (`Lighting::light_lanes`,
+//! path: four samples at once, one per v128 lane (`LaneLights::light`,
 //! see `shade_lanes`). With per-group materials the default light runs
 //! its own scalar loop (`Lighting::light_key`) and 2–4 lights side by side
 //! in lanes (`Lighting::light_pack`); any other light list or model the
@@ -607,7 +607,7 @@ struct LaneRun<'a> {
 
 /// [`shade_tile`] on the lanes path: Blinn-Phong under 1–4 directional or
 /// point lights, one material. Each run of a sub-triangle along a row is
-/// lit four samples at a time ([`Lighting::light_lanes`]), one sample a
+/// lit four samples at a time ([`LaneLights::light`]), one sample a
 /// lane, its quantities ([`LaneTri`]) the run's start plus the lane's
 /// offset times their step.
 ///
@@ -668,7 +668,7 @@ fn shade_lanes(
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
 /// some point light or none, colours from the file or not, one light or
 /// more, the default exponents or any (`DEFAULT_POWERS`, see
-/// [`Lighting::light_lanes`]).
+/// [`LaneLights::light`]).
 #[inline(never)]
 fn shade_lanes_tile<
     const PERSPECTIVE: bool,
@@ -691,7 +691,16 @@ fn shade_lanes_tile<
     // a cached model 15.75 → 15.47 M fuel, a run 102 → 83).
     let [r, g, b] = out;
     let (r, g, b): (&mut [f32], &mut [f32], &mut [f32]) = (r, g, b);
-    let ctx = *ctx;
+    // The lights (with the hemisphere and the rim term) copied into a
+    // local likewise: read through the pointer, every chunk reloaded the
+    // light's direction and colour and tested the hemisphere and the rim
+    // anew (bunny render of a cached model 500² 14.77 → 14.60 M fuel,
+    // 2000² 120.09 → 118.04 M, three lights 22.41 → 22.36 M).
+    let lights = *ctx.lights;
+    let ctx = LaneRun {
+        lights: &lights,
+        ..*ctx
+    };
     let material = ctx.params.material;
     let one = 256i64;
     let tw = tw as usize;
@@ -789,9 +798,7 @@ fn shade_lanes_run<
         } else {
             ctx.base
         };
-        let c = ctx
-            .params
-            .light_lanes::<POINTS, ONE, DEFAULT_POWERS>(lights, base, p, n, v, material);
+        let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v, material);
         let left = hi - at;
         if left >= 4 {
             // A whole chunk of the run: no mask (bunny render of a cached

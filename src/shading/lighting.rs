@@ -391,7 +391,7 @@ pub struct LaneLight {
     pub radiance: [f32; 3],
 }
 
-/// [`Lighting::light_lanes`]'s sum of one light's term, diffuse or
+/// [`LaneLights::light`]'s sum of one light's term, diffuse or
 /// specular: `acc += radiance · x · atten` where `lit`, lane by lane.
 #[inline(always)]
 fn add_lit(acc: &mut [F4; 3], radiance: [f32; 3], x: F4, atten: Option<F4>, lit: U4) {
@@ -406,7 +406,7 @@ fn add_lit(acc: &mut [F4; 3], radiance: [f32; 3], x: F4, atten: Option<F4>, lit:
 }
 
 /// One to four directional or point Blinn-Phong lights, for
-/// [`Lighting::light_lanes`]: four samples at once, one per lane. (Kept
+/// [`LaneLights::light`]: four samples at once, one per lane. (Kept
 /// scalar and splatted per chunk: splatted once per tile into v128 values,
 /// bunny 500² `shade` went from 14.7 to 16.5 M wasm fuel.)
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -415,6 +415,12 @@ pub struct LaneLights {
     pub count: usize,
     /// Some light has a position: the shaded point matters.
     pub points: bool,
+    /// The lighting's ambient hemisphere, up direction and rim term
+    /// ([`Lighting`]'s fields), so that everything a chunk reads besides
+    /// the material is in one value the tile loop holds in locals.
+    pub hemisphere: Option<([f32; 3], [f32; 3])>,
+    pub up: [f32; 3],
+    pub fresnel: (f32, Exponent),
 }
 
 impl LaneLights {
@@ -431,6 +437,9 @@ impl LaneLights {
             lights: [LaneLight::default(); 4],
             count: lighting.lights.len(),
             points: false,
+            hemisphere: lighting.hemisphere,
+            up: lighting.up,
+            fresnel: lighting.fresnel,
         };
         for (o, s) in out.lights.iter_mut().zip(&lighting.lights) {
             *o = match s.emitter {
@@ -451,6 +460,100 @@ impl LaneLights {
             out.points |= o.point;
         }
         Some(out)
+    }
+
+    /// [`Lighting::light_many`] for Blinn-Phong under these lights (the
+    /// lighting's own) on four samples at once, one per lane: unit normals
+    /// `n`, unit view directions `v`, points `p` (read only by point
+    /// lights), base colours `base`. The same formula as `light_key` and
+    /// `light_many` up to rounding (n·l, the sums, in another order); the
+    /// shade pass's loop for every light list it packs (see `shade.rs`).
+    /// `POINTS`: some light has a position (`self.points`); without,
+    /// the point-light code is not in the loop at all. `ONE`: there is
+    /// exactly one light, and no loop. `DEFAULT_POWERS`: the shininess is
+    /// 32 (`Squarings(5)`) and the fresnel power 5 (`Int(5)`), computed
+    /// without a dispatch on them.
+    #[inline(always)]
+    pub fn light<const POINTS: bool, const ONE: bool, const DEFAULT_POWERS: bool>(
+        &self,
+        base: [F4; 3],
+        p: [F4; 3],
+        n: [F4; 3],
+        v: [F4; 3],
+        m: &Material,
+    ) -> [F4; 3] {
+        let zero = F4::zero();
+        let lit_spec = m.specular > 0.0;
+        // The sums start at −0, the identity of addition (−0 + x is x for
+        // every x, +0 too), so the first light's term is not added to a
+        // zero: six adds fewer a chunk under one light (bunny 500² render
+        // of a cached model 15.39 → 15.21 M fuel). Only a zero's sign can differ
+        // from starting at +0, which no later step distinguishes.
+        let (mut diffuse, mut spec) = ([F4::splat(-0.0); 3], [F4::splat(-0.0); 3]);
+        let count = if ONE { 1 } else { self.count };
+        for s in &self.lights[..count] {
+            let (l, atten) = if POINTS && s.point {
+                let t = [
+                    F4::splat(s.v[0]).sub(p[0]),
+                    F4::splat(s.v[1]).sub(p[1]),
+                    F4::splat(s.v[2]).sub(p[2]),
+                ];
+                let d2 = simd::dot(t, t);
+                let inv = d2.rsqrt_or_zero();
+                let l = [t[0].mul(inv), t[1].mul(inv), t[2].mul(inv)];
+                // `falloff`, lane by lane.
+                let atten = F4::splat(2.0 * s.reach2).div(F4::splat(s.reach2).add(d2));
+                (l, Some(atten))
+            } else {
+                (simd::splat3(s.v), None)
+            };
+            let ndl = simd::dot(n, l);
+            let lit = ndl.gt(zero);
+            add_lit(&mut diffuse, s.radiance, ndl, atten, lit);
+            if lit_spec {
+                let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
+                let hinv = simd::dot(h, h).rsqrt_or_zero();
+                let ndh = simd::dot(n, h).mul(hinv).pos();
+                let power = if DEFAULT_POWERS {
+                    pow_const::<32>(ndh)
+                } else {
+                    m.shininess.pow_lanes(ndh)
+                };
+                let x = F4::splat(m.specular).mul(power);
+                add_lit(&mut spec, s.radiance, x, atten, lit);
+            }
+        }
+        let amb = match self.hemisphere {
+            None => [F4::splat(m.ambient); 3],
+            Some((sky, ground)) => {
+                let half = F4::splat(0.5);
+                let t = half.add(half.mul(simd::dot(n, simd::splat3(self.up))));
+                let i = F4::splat(m.ambient);
+                [0, 1, 2]
+                    .map(|k| i.mul(F4::splat(ground[k]).add(F4::splat(sky[k] - ground[k]).mul(t))))
+            }
+        };
+        let rim = if self.fresnel.0 > 0.0 {
+            // 1 − clamp(n·v, 0, 1)
+            let one = F4::splat(1.0);
+            let c = simd::dot(n, v).pos();
+            let c = c.lt(one).select_f(c, one);
+            let power = if DEFAULT_POWERS {
+                pow_const::<5>(one.sub(c))
+            } else {
+                self.fresnel.1.pow_lanes(one.sub(c))
+            };
+            F4::splat(self.fresnel.0).mul(power)
+        } else {
+            zero
+        };
+        let direct = F4::splat(1.0 - m.ambient);
+        [0, 1, 2].map(|k| {
+            base[k]
+                .mul(amb[k].add(direct.mul(diffuse[k])))
+                .add(spec[k])
+                .add(rim)
+        })
     }
 }
 
@@ -797,101 +900,6 @@ impl Lighting {
         out
     }
 
-    /// [`Lighting::light_many`] for Blinn-Phong under `lights` (this
-    /// lighting's own) on four samples at once, one per lane: unit normals
-    /// `n`, unit view directions `v`, points `p` (read only by point
-    /// lights), base colours `base`. The same formula as `light_key` and
-    /// `light_many` up to rounding (n·l, the sums, in another order); the
-    /// shade pass's loop for every light list it packs (see `shade.rs`).
-    /// `POINTS`: some light has a position (`lights.points`); without,
-    /// the point-light code is not in the loop at all. `ONE`: there is
-    /// exactly one light, and no loop. `DEFAULT_POWERS`: the shininess is
-    /// 32 (`Squarings(5)`) and the fresnel power 5 (`Int(5)`), computed
-    /// without a dispatch on them.
-    #[inline(always)]
-    pub fn light_lanes<const POINTS: bool, const ONE: bool, const DEFAULT_POWERS: bool>(
-        &self,
-        lights: &LaneLights,
-        base: [F4; 3],
-        p: [F4; 3],
-        n: [F4; 3],
-        v: [F4; 3],
-        m: &Material,
-    ) -> [F4; 3] {
-        let zero = F4::zero();
-        let lit_spec = m.specular > 0.0;
-        // The sums start at −0, the identity of addition (−0 + x is x for
-        // every x, +0 too), so the first light's term is not added to a
-        // zero: six adds fewer a chunk under one light (bunny 500² render
-        // of a cached model 15.39 → 15.21 M fuel). Only a zero's sign can differ
-        // from starting at +0, which no later step distinguishes.
-        let (mut diffuse, mut spec) = ([F4::splat(-0.0); 3], [F4::splat(-0.0); 3]);
-        let count = if ONE { 1 } else { lights.count };
-        for s in &lights.lights[..count] {
-            let (l, atten) = if POINTS && s.point {
-                let t = [
-                    F4::splat(s.v[0]).sub(p[0]),
-                    F4::splat(s.v[1]).sub(p[1]),
-                    F4::splat(s.v[2]).sub(p[2]),
-                ];
-                let d2 = simd::dot(t, t);
-                let inv = d2.rsqrt_or_zero();
-                let l = [t[0].mul(inv), t[1].mul(inv), t[2].mul(inv)];
-                // `falloff`, lane by lane.
-                let atten = F4::splat(2.0 * s.reach2).div(F4::splat(s.reach2).add(d2));
-                (l, Some(atten))
-            } else {
-                (simd::splat3(s.v), None)
-            };
-            let ndl = simd::dot(n, l);
-            let lit = ndl.gt(zero);
-            add_lit(&mut diffuse, s.radiance, ndl, atten, lit);
-            if lit_spec {
-                let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
-                let hinv = simd::dot(h, h).rsqrt_or_zero();
-                let ndh = simd::dot(n, h).mul(hinv).pos();
-                let power = if DEFAULT_POWERS {
-                    pow_const::<32>(ndh)
-                } else {
-                    m.shininess.pow_lanes(ndh)
-                };
-                let x = F4::splat(m.specular).mul(power);
-                add_lit(&mut spec, s.radiance, x, atten, lit);
-            }
-        }
-        let amb = match self.hemisphere {
-            None => [F4::splat(m.ambient); 3],
-            Some((sky, ground)) => {
-                let half = F4::splat(0.5);
-                let t = half.add(half.mul(simd::dot(n, simd::splat3(self.up))));
-                let i = F4::splat(m.ambient);
-                [0, 1, 2]
-                    .map(|k| i.mul(F4::splat(ground[k]).add(F4::splat(sky[k] - ground[k]).mul(t))))
-            }
-        };
-        let rim = if self.fresnel.0 > 0.0 {
-            // 1 − clamp(n·v, 0, 1)
-            let one = F4::splat(1.0);
-            let c = simd::dot(n, v).pos();
-            let c = c.lt(one).select_f(c, one);
-            let power = if DEFAULT_POWERS {
-                pow_const::<5>(one.sub(c))
-            } else {
-                self.fresnel.1.pow_lanes(one.sub(c))
-            };
-            F4::splat(self.fresnel.0).mul(power)
-        } else {
-            zero
-        };
-        let direct = F4::splat(1.0 - m.ambient);
-        [0, 1, 2].map(|k| {
-            base[k]
-                .mul(amb[k].add(direct.mul(diffuse[k])))
-                .add(spec[k])
-                .add(rim)
-        })
-    }
-
     /// The colour of the `normal` model: (n + 1) / 2, in the lighting space.
     #[inline(always)]
     pub fn normal_rgb(&self, n: Vec3) -> [f32; 3] {
@@ -1211,8 +1219,7 @@ mod tests {
                 let f4 = |g: &dyn Fn(usize) -> f32| F4::new(g(0), g(1), g(2), g(3));
                 let vec4 =
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
-                let c = p.light_lanes::<true, false, false>(
-                    &lanes_of,
+                let c = lanes_of.light::<true, false, false>(
                     [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
                     vec4(&|j| s[j].1),
                     vec4(&|j| s[j].0),
