@@ -572,9 +572,11 @@ impl F4 {
     }
 
     /// `self` where it is positive, else 0 (0 for NaN, like `max(0.0)`).
+    /// One `pmax` (`0 < self ? self : 0`, the same lanes as a compare and a
+    /// select, one operation fewer: two a chunk of the shade pass).
     #[inline(always)]
     pub fn pos(self) -> F4 {
-        self.gt(F4::zero()).select_f(self, F4::zero())
+        F4::zero().max(self)
     }
 
     /// `1 / sqrt(self)` where `self` is positive, else 0.
@@ -665,6 +667,12 @@ mod tests {
         assert_eq!(a.mul(b).lanes(), [3.0, -1.0, -0.0, 18.0]);
         assert_eq!(a.div(b).lanes(), [1.0 / 3.0, -4.0, -0.0, 4.5]);
         assert_eq!(a.pos().lanes(), [1.0, 0.0, 0.0, 9.0]);
+        // NaN and −0 give +0, as `max(0.0)` does.
+        let odd = F4::new(f32::NAN, -0.0, f32::INFINITY, f32::NEG_INFINITY).pos();
+        assert_eq!(
+            odd.lanes().map(f32::to_bits),
+            [0.0, 0.0, f32::INFINITY, 0.0].map(f32::to_bits)
+        );
         assert_eq!(a.rsqrt_or_zero().lanes(), [1.0, 0.0, 0.0, 1.0 / 3.0]);
         assert_eq!(a.gt(b).select_f(a, b).lanes(), [3.0, 0.5, 0.0, 9.0]);
         let none = U4::new(u32::MAX, 0, u32::MAX, 5).eq(U4::splat(u32::MAX));

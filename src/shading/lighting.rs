@@ -537,7 +537,7 @@ impl LaneLights {
             // 1 − clamp(n·v, 0, 1)
             let one = F4::splat(1.0);
             let c = simd::dot(n, v).pos();
-            let c = c.lt(one).select_f(c, one);
+            let c = one.min(c);
             let power = if DEFAULT_POWERS {
                 pow_const::<5>(one.sub(c))
             } else {
