@@ -15,6 +15,7 @@
 //! in lanes (`Lighting::light_pack`); any other light list or model the
 //! general one (`Lighting::light_many`).
 
+use std::cell::RefCell;
 use std::sync::Arc;
 
 use glam::Vec3;
@@ -421,6 +422,28 @@ impl TriangleData {
 /// times in the render against 3,700 (`shade` 20.2 → 18.3 M fuel then).
 const LANE_CACHE: usize = 512;
 
+thread_local! {
+    /// The data of the lane cache's slots, kept from tile to tile (and
+    /// render to render) on each thread: a tile resets only the slots'
+    /// ids, and reads a slot's data only after writing it. Allocated and
+    /// cleared per tile, its 82 KB cost the bunny's render of a cached
+    /// model 14.58 → 14.50 M wasm fuel at 500², 117.81 → 117.00 M at
+    /// 2000² (memory.fill), and a memset per tile natively. Passed down
+    /// as a slice: borrowed inside the tile loop, the loop came out at
+    /// 14.79 and 123.5 M.
+    static LANE_TRIS: RefCell<Box<[LaneTri; LANE_CACHE]>> =
+        RefCell::new(Box::new([LaneTri::default(); LANE_CACHE]));
+}
+
+/// Run `f` on this thread's [`LANE_TRIS`] (a fresh array if it is in use,
+/// which nothing in the tile loop makes it).
+fn with_lane_tris<R>(f: impl FnOnce(&mut [LaneTri; LANE_CACHE]) -> R) -> R {
+    LANE_TRIS.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut data) => f(&mut data),
+        Err(_) => f(&mut Box::new([LaneTri::default(); LANE_CACHE])),
+    })
+}
+
 /// The lanes path's quantities, each Σ_k e_k·W_k over a sub-triangle's
 /// edge functions e_k (see [`LaneTri`]): the normal, the view vector
 /// (perspective) or the point (parallel view), the perspective weight, the
@@ -651,18 +674,21 @@ fn shade_lanes(
     let default_powers =
         params.material.shininess == Exponent::Squarings(5) && params.fresnel.1 == Exponent::Int(5);
     macro_rules! tile {
-        ($($p:literal, $l:literal, $c:literal, $one:pat, $d:pat => $o:literal, $od:literal);*) => {
+        ($cache:ident: $($p:literal, $l:literal, $c:literal, $one:pat, $d:pat => $o:literal, $od:literal);*) => {
             match (perspective, lights.points, colors, lights.count == 1, default_powers) {
-                $(($p, $l, $c, $one, $d) => shade_lanes_tile::<$p, $l, $c, $o, $od>(setup, surface, &ctx, rect, ids, out),)*
+                $(($p, $l, $c, $one, $d) => shade_lanes_tile::<$p, $l, $c, $o, $od>(setup, surface, &ctx, rect, ids, out, $cache),)*
             }
         };
     }
-    tile!(true, false, false, true, true => true, true; false, false, false, true, true => true, true;
+    with_lane_tris(|cache| {
+        tile!(cache:
+          true, false, false, true, true => true, true; false, false, false, true, true => true, true;
           true, false, false, true, false => true, false; false, false, false, true, false => true, false;
           true, false, false, false, _ => false, false; false, false, false, false, _ => false, false;
           true, false, true, _, _ => false, false; true, true, false, _, _ => false, false;
           true, true, true, _, _ => false, false; false, false, true, _, _ => false, false;
-          false, true, false, _, _ => false, false; false, true, true, _, _ => false, false);
+          false, true, false, _, _ => false, false; false, true, true, _, _ => false, false)
+    });
 }
 
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
@@ -683,6 +709,7 @@ fn shade_lanes_tile<
     rect: (u32, u32, u32, u32),
     ids: &[u32],
     out: [&mut &mut [f32]; 3],
+    cache: &mut [LaneTri; LANE_CACHE],
 ) {
     let (ox, oy, tw, th) = rect;
     // The output slices, the run context and the material in locals: read
@@ -707,7 +734,6 @@ fn shade_lanes_tile<
     // The ids apart from the data, so a slot's check reads one u32 array
     // (with (id, data) pairs: bunny 500² `shade` 8.7 M fuel; apart: 8.6).
     let mut cached = vec![NONE; LANE_CACHE];
-    let mut cache = vec![LaneTri::default(); LANE_CACHE];
     for y in 0..th as usize {
         let row = y * tw;
         let sy = (oy as i64 + y as i64) * one + one / 2;
@@ -960,6 +986,21 @@ mod tests {
             }
         }
         worst
+    }
+
+    #[test]
+    fn the_lane_cache_is_lent_once_at_a_time() {
+        with_lane_tris(|outer| {
+            outer[7].x0 = 12345;
+            // Borrowed already: the inner call gets an array of its own.
+            with_lane_tris(|inner| {
+                assert_eq!(inner[7].x0, 0);
+                inner[7].x0 = 1;
+            });
+            assert_eq!(outer[7].x0, 12345);
+        });
+        // The thread's array is kept, slots and all, for the next tile.
+        with_lane_tris(|again| assert_eq!(again[7].x0, 12345));
     }
 
     #[test]
