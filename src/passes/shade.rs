@@ -712,13 +712,13 @@ fn shade_lanes_tile<
     cache: &mut [LaneTri; LANE_CACHE],
 ) {
     let (ox, oy, tw, th) = rect;
-    // The output slices, the run context and the material in locals: read
+    // The output slices and the run context in locals: read
     // through memory, each run reloaded them after the call to
     // `LaneTri::new`, which might have written there (bunny 500² render of
     // a cached model 15.75 → 15.47 M fuel, a run 102 → 83).
     let [r, g, b] = out;
     let (r, g, b): (&mut [f32], &mut [f32], &mut [f32]) = (r, g, b);
-    // The lights (with the hemisphere and the rim term) copied into a
+    // The lights (with the hemisphere, the rim and the material) in a
     // local likewise: read through the pointer, every chunk reloaded the
     // light's direction and colour and tested the hemisphere and the rim
     // anew (bunny render of a cached model 500² 14.77 → 14.60 M fuel,
@@ -728,7 +728,6 @@ fn shade_lanes_tile<
         lights: &lights,
         ..*ctx
     };
-    let material = ctx.params.material;
     let one = 256i64;
     let tw = tw as usize;
     // The ids apart from the data, so a slot's check reads one u32 array
@@ -762,7 +761,6 @@ fn shade_lanes_tile<
             let room = (row + tw - lo).min(4 * (end - x).div_ceil(4));
             shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE, DEFAULT_POWERS>(
                 &ctx,
-                &material,
                 &start,
                 &tri.step,
                 [&mut *r, &mut *g, &mut *b],
@@ -788,7 +786,6 @@ fn shade_lanes_run<
     const DEFAULT_POWERS: bool,
 >(
     ctx: &LaneRun,
-    material: &Material,
     start: &[F4; GROUPS],
     step: &[F4; GROUPS],
     out: [&mut [f32]; 3],
@@ -824,7 +821,7 @@ fn shade_lanes_run<
         } else {
             ctx.base
         };
-        let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v, material);
+        let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v);
         let left = hi - at;
         if left >= 4 {
             // A whole chunk of the run: no mask (bunny render of a cached

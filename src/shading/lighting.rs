@@ -382,26 +382,29 @@ impl LightPack {
 
 /// One light of [`LaneLights`]: a direction (`point` false: `v` is the unit
 /// vector towards it) or a point (`v` its position, `reach2` as in
-/// [`Emitter::Point`]).
+/// [`Emitter::Point`]), its radiance scaled by the material's factors.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LaneLight {
     pub point: bool,
     pub v: [f32; 3],
     pub reach2: f32,
-    pub radiance: [f32; 3],
+    /// Radiance × (1 − ambient): the factor of n·l.
+    pub diffuse: [f32; 3],
+    /// Radiance × specular: the factor of the highlight's power.
+    pub glossy: [f32; 3],
 }
 
 /// [`LaneLights::light`]'s sum of one light's term, diffuse or
-/// specular: `acc += radiance · x · atten` where `lit`, lane by lane.
+/// specular: `acc += factor · x · atten` where `lit`, lane by lane.
 #[inline(always)]
-fn add_lit(acc: &mut [F4; 3], radiance: [f32; 3], x: F4, atten: Option<F4>, lit: U4) {
+fn add_lit(acc: &mut [F4; 3], factor: [f32; 3], x: F4, atten: Option<F4>, lit: U4) {
     let x = match atten {
         Some(a) => x.mul(a),
         None => x,
     };
     let x = lit.select_f(x, F4::zero());
     for k in 0..3 {
-        acc[k] = acc[k].add(F4::splat(radiance[k]).mul(x));
+        acc[k] = acc[k].add(F4::splat(factor[k]).mul(x));
     }
 }
 
@@ -416,11 +419,13 @@ pub struct LaneLights {
     /// Some light has a position: the shaded point matters.
     pub points: bool,
     /// The lighting's ambient hemisphere, up direction and rim term
-    /// ([`Lighting`]'s fields), so that everything a chunk reads besides
-    /// the material is in one value the tile loop holds in locals.
+    /// ([`Lighting`]'s fields), so that everything a chunk reads is in
+    /// one value the tile loop holds in locals.
     pub hemisphere: Option<([f32; 3], [f32; 3])>,
     pub up: [f32; 3],
     pub fresnel: (f32, Exponent),
+    /// The lighting's material (the lanes path has no per-face ones).
+    pub material: Material,
 }
 
 impl LaneLights {
@@ -440,22 +445,21 @@ impl LaneLights {
             hemisphere: lighting.hemisphere,
             up: lighting.up,
             fresnel: lighting.fresnel,
+            material: lighting.material,
         };
+        let m = lighting.material;
         for (o, s) in out.lights.iter_mut().zip(&lighting.lights) {
-            *o = match s.emitter {
-                Emitter::Directional { towards } => LaneLight {
-                    point: false,
-                    v: towards,
-                    reach2: 1.0,
-                    radiance: s.radiance,
-                },
-                Emitter::Point { position, reach2 } => LaneLight {
-                    point: true,
-                    v: position,
-                    reach2,
-                    radiance: s.radiance,
-                },
+            let (point, v, reach2) = match s.emitter {
+                Emitter::Directional { towards } => (false, towards, 1.0),
+                Emitter::Point { position, reach2 } => (true, position, reach2),
                 Emitter::Disk { .. } => return None,
+            };
+            *o = LaneLight {
+                point,
+                v,
+                reach2,
+                diffuse: s.radiance.map(|c| c * (1.0 - m.ambient)),
+                glossy: s.radiance.map(|c| c * m.specular),
             };
             out.points |= o.point;
         }
@@ -473,6 +477,12 @@ impl LaneLights {
     /// exactly one light, and no loop. `DEFAULT_POWERS`: the shininess is
     /// 32 (`Squarings(5)`) and the fresnel power 5 (`Int(5)`), computed
     /// without a dispatch on them.
+    ///
+    /// Regrouped against `light_many`, to fewer operations a chunk (bunny
+    /// render of a cached model 500² 14.50 → 14.35 M wasm fuel, 2000²
+    /// 117.00 → 115.13 M): the material's factors are in each light's
+    /// radiance (`LaneLight::diffuse`, `glossy`), and n·h is n·l + n·v
+    /// (n·v being the rim's too) over |l + v|.
     #[inline(always)]
     pub fn light<const POINTS: bool, const ONE: bool, const DEFAULT_POWERS: bool>(
         &self,
@@ -480,10 +490,11 @@ impl LaneLights {
         p: [F4; 3],
         n: [F4; 3],
         v: [F4; 3],
-        m: &Material,
     ) -> [F4; 3] {
         let zero = F4::zero();
+        let m = &self.material;
         let lit_spec = m.specular > 0.0;
+        let ndv = simd::dot(n, v);
         // The sums start at −0, the identity of addition (−0 + x is x for
         // every x, +0 too), so the first light's term is not added to a
         // zero: six adds fewer a chunk under one light (bunny 500² render
@@ -509,18 +520,17 @@ impl LaneLights {
             };
             let ndl = simd::dot(n, l);
             let lit = ndl.gt(zero);
-            add_lit(&mut diffuse, s.radiance, ndl, atten, lit);
+            add_lit(&mut diffuse, s.diffuse, ndl, atten, lit);
             if lit_spec {
                 let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
                 let hinv = simd::dot(h, h).rsqrt_or_zero();
-                let ndh = simd::dot(n, h).mul(hinv).pos();
+                let ndh = ndl.add(ndv).mul(hinv).pos();
                 let power = if DEFAULT_POWERS {
                     pow_const::<32>(ndh)
                 } else {
                     m.shininess.pow_lanes(ndh)
                 };
-                let x = F4::splat(m.specular).mul(power);
-                add_lit(&mut spec, s.radiance, x, atten, lit);
+                add_lit(&mut spec, s.glossy, power, atten, lit);
             }
         }
         let amb = match self.hemisphere {
@@ -536,8 +546,7 @@ impl LaneLights {
         let rim = if self.fresnel.0 > 0.0 {
             // 1 − clamp(n·v, 0, 1)
             let one = F4::splat(1.0);
-            let c = simd::dot(n, v).pos();
-            let c = one.min(c);
+            let c = one.min(ndv.pos());
             let power = if DEFAULT_POWERS {
                 pow_const::<5>(one.sub(c))
             } else {
@@ -547,13 +556,7 @@ impl LaneLights {
         } else {
             zero
         };
-        let direct = F4::splat(1.0 - m.ambient);
-        [0, 1, 2].map(|k| {
-            base[k]
-                .mul(amb[k].add(direct.mul(diffuse[k])))
-                .add(spec[k])
-                .add(rim)
-        })
+        [0, 1, 2].map(|k| base[k].mul(amb[k].add(diffuse[k])).add(spec[k]).add(rim))
     }
 }
 
@@ -1224,7 +1227,6 @@ mod tests {
                     vec4(&|j| s[j].1),
                     vec4(&|j| s[j].0),
                     vec4(&|j| s[j].2),
-                    &m,
                 );
                 let c = c.map(F4::lanes);
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
