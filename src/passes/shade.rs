@@ -428,8 +428,8 @@ thread_local! {
     /// ids, and reads a slot's data only after writing it. Allocated and
     /// cleared per tile, its 82 KB cost the bunny's render of a cached
     /// model 14.58 → 14.50 M wasm fuel at 500², 117.81 → 117.00 M at
-    /// 2000² (memory.fill), and a memset per tile natively. Passed down
-    /// as a slice: borrowed inside the tile loop, the loop came out at
+    /// 2000² (memory.fill), and a memset per tile natively. Lent to the
+    /// loop as an array: borrowed inside the tile loop, it came out at
     /// 14.79 and 123.5 M.
     static LANE_TRIS: RefCell<Box<[LaneTri; LANE_CACHE]>> =
         RefCell::new(Box::new([LaneTri::default(); LANE_CACHE]));
