@@ -625,7 +625,6 @@ struct LaneRun<'a> {
     lights: &'a LaneLights,
     eye: [F4; 3],
     view: [F4; 3],
-    base: [F4; 3],
 }
 
 /// [`shade_tile`] on the lanes path: Blinn-Phong under 1–4 directional or
@@ -661,12 +660,20 @@ fn shade_lanes(
 ) {
     let perspective = params.view_dir.is_none();
     let colors = surface.vertex_colors.is_some() || surface.face_colors.is_some();
+    // Without colours from the file, the one base colour folded into the
+    // lights' factors (see `LaneLights::with_base`).
+    let folded;
+    let lights = if colors {
+        lights
+    } else {
+        folded = lights.with_base(params.base);
+        &folded
+    };
     let ctx = LaneRun {
         params,
         lights,
         eye: simd::splat3(params.eye),
         view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
-        base: simd::splat3(params.base),
     };
     // The default look's exponents (shininess 32, fresnel power 5) as
     // straight-line code, without the two per-chunk dispatches on them
@@ -816,11 +823,7 @@ fn shade_lanes_run<
             (true, true) => [0, 1, 2].map(|a| ctx.eye[a].sub(q[a].mul(inv_w))),
             (true, false) => [0, 1, 2].map(|a| q[a].mul(inv_w)),
         };
-        let base = if COLORS {
-            [0, 1, 2].map(|a| line(QC + a, k).mul(inv_w))
-        } else {
-            ctx.base
-        };
+        let base = COLORS.then(|| [0, 1, 2].map(|a| line(QC + a, k).mul(inv_w)));
         let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v);
         let left = hi - at;
         if left >= 4 {

@@ -418,10 +418,15 @@ pub struct LaneLights {
     pub count: usize,
     /// Some light has a position: the shaded point matters.
     pub points: bool,
-    /// The lighting's ambient hemisphere, up direction and rim term
-    /// ([`Lighting`]'s fields), so that everything a chunk reads is in
-    /// one value the tile loop holds in locals.
-    pub hemisphere: Option<([f32; 3], [f32; 3])>,
+    /// The ambient term a + b·(n·up), channel by channel: `ambient` is a,
+    /// `ambient_up` b (`None` for flat ambient, where n·up is not
+    /// computed). The hemisphere's i·(ground + (sky − ground)·(½ + ½ n·up))
+    /// regrouped so, as is [`with_base`](Self::with_base)'s base colour.
+    pub ambient: [f32; 3],
+    pub ambient_up: Option<[f32; 3]>,
+    /// The lighting's up direction and rim term ([`Lighting`]'s fields),
+    /// so that everything a chunk reads is in one value the tile loop
+    /// holds in locals.
     pub up: [f32; 3],
     pub fresnel: (f32, Exponent),
     /// The lighting's material (the lanes path has no per-face ones).
@@ -442,12 +447,18 @@ impl LaneLights {
             lights: [LaneLight::default(); 4],
             count: lighting.lights.len(),
             points: false,
-            hemisphere: lighting.hemisphere,
+            ambient: [lighting.material.ambient; 3],
+            ambient_up: None,
             up: lighting.up,
             fresnel: lighting.fresnel,
             material: lighting.material,
         };
         let m = lighting.material;
+        if let Some((sky, ground)) = lighting.hemisphere {
+            let i = m.ambient;
+            out.ambient = [0, 1, 2].map(|k| i * (ground[k] + 0.5 * (sky[k] - ground[k])));
+            out.ambient_up = Some([0, 1, 2].map(|k| i * 0.5 * (sky[k] - ground[k])));
+        }
         for (o, s) in out.lights.iter_mut().zip(&lighting.lights) {
             let (point, v, reach2) = match s.emitter {
                 Emitter::Directional { towards } => (false, towards, 1.0),
@@ -466,10 +477,30 @@ impl LaneLights {
         Some(out)
     }
 
+    /// These lights with one base colour for every sample folded into the
+    /// ambient and diffuse factors, for [`light`](Self::light) without a
+    /// base: base·(a + b·(n·up) + d·n·l) is (base·a) + (base·b)·(n·up) +
+    /// (base·d)·n·l, three multiplies a chunk fewer, and the hemisphere's
+    /// mix one fewer a channel (bunny render of a cached model 500²
+    /// 14.35 → 14.27 M wasm fuel, 2000² 115.13 → 114.20 M, three lights
+    /// 22.24 → 22.18 M). Folded per tile in `shade_lanes`: in the tile's
+    /// own copy, the exponents were reloaded per light (three lights 22.68 M).
+    pub fn with_base(&self, base: [f32; 3]) -> LaneLights {
+        let mut out = *self;
+        let times = |c: [f32; 3]| [0, 1, 2].map(|k| c[k] * base[k]);
+        out.ambient = times(self.ambient);
+        out.ambient_up = self.ambient_up.map(times);
+        for l in &mut out.lights {
+            l.diffuse = times(l.diffuse);
+        }
+        out
+    }
+
     /// [`Lighting::light_many`] for Blinn-Phong under these lights (the
     /// lighting's own) on four samples at once, one per lane: unit normals
     /// `n`, unit view directions `v`, points `p` (read only by point
-    /// lights), base colours `base`. The same formula as `light_key` and
+    /// lights), base colours `base` (`None`: the one of
+    /// [`with_base`](Self::with_base), folded in). The same formula as `light_key` and
     /// `light_many` up to rounding (n·l, the sums, in another order); the
     /// shade pass's loop for every light list it packs (see `shade.rs`).
     /// `POINTS`: some light has a position (`self.points`); without,
@@ -486,7 +517,7 @@ impl LaneLights {
     #[inline(always)]
     pub fn light<const POINTS: bool, const ONE: bool, const DEFAULT_POWERS: bool>(
         &self,
-        base: [F4; 3],
+        base: Option<[F4; 3]>,
         p: [F4; 3],
         n: [F4; 3],
         v: [F4; 3],
@@ -533,14 +564,11 @@ impl LaneLights {
                 add_lit(&mut spec, s.glossy, power, atten, lit);
             }
         }
-        let amb = match self.hemisphere {
-            None => [F4::splat(m.ambient); 3],
-            Some((sky, ground)) => {
-                let half = F4::splat(0.5);
-                let t = half.add(half.mul(simd::dot(n, simd::splat3(self.up))));
-                let i = F4::splat(m.ambient);
-                [0, 1, 2]
-                    .map(|k| i.mul(F4::splat(ground[k]).add(F4::splat(sky[k] - ground[k]).mul(t))))
+        let amb = match self.ambient_up {
+            None => simd::splat3(self.ambient),
+            Some(up) => {
+                let nu = simd::dot(n, simd::splat3(self.up));
+                [0, 1, 2].map(|k| F4::splat(self.ambient[k]).add(F4::splat(up[k]).mul(nu)))
             }
         };
         let rim = if self.fresnel.0 > 0.0 {
@@ -556,7 +584,12 @@ impl LaneLights {
         } else {
             zero
         };
-        [0, 1, 2].map(|k| base[k].mul(amb[k].add(diffuse[k])).add(spec[k]).add(rim))
+        match base {
+            Some(base) => {
+                [0, 1, 2].map(|k| base[k].mul(amb[k].add(diffuse[k])).add(spec[k]).add(rim))
+            }
+            None => [0, 1, 2].map(|k| amb[k].add(diffuse[k]).add(spec[k]).add(rim)),
+        }
     }
 }
 
@@ -1222,16 +1255,19 @@ mod tests {
                 let f4 = |g: &dyn Fn(usize) -> f32| F4::new(g(0), g(1), g(2), g(3));
                 let vec4 =
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
-                let c = lanes_of.light::<true, false, false>(
-                    [0, 1, 2].map(|k| f4(&|j| s[j].3[k])),
-                    vec4(&|j| s[j].1),
-                    vec4(&|j| s[j].0),
-                    vec4(&|j| s[j].2),
-                );
-                let c = c.map(F4::lanes);
+                let (at, n, v) = (vec4(&|j| s[j].1), vec4(&|j| s[j].0), vec4(&|j| s[j].2));
+                let base = Some([0, 1, 2].map(|k| f4(&|j| s[j].3[k])));
+                let c = lanes_of.light::<true, false, false>(base, at, n, v).map(F4::lanes);
+                // One base for all four, folded into the factors.
+                let one = [0.3, 0.6, 0.9];
+                let folded = lanes_of.with_base(one);
+                let f = folded.light::<true, false, false>(None, at, n, v).map(F4::lanes);
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
                     let want = p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m);
                     let got = [c[0][j], c[1][j], c[2][j]];
+                    assert!(close(got, want, 1e-5), "{set} {i} {j}: {got:?} vs {want:?}");
+                    let want = p.light_many::<BLINN_PHONG, false>(one, at, n, v, &m);
+                    let got = [f[0][j], f[1][j], f[2][j]];
                     assert!(close(got, want, 1e-5), "{set} {i} {j}: {got:?} vs {want:?}");
                 }
             }
