@@ -763,9 +763,12 @@ fn shade_lanes_tile<
             }
             let tri = &cache[slot];
             let start = tri.at((ox as i64 + x as i64) * one + one / 2, sy);
-            // The run's samples, and the chunk reach of the row.
+            // The run's samples; its last chunk may load and store as far
+            // as the row's end (bounded by the run's chunks too, which
+            // never reach past them, the reach cost 10 instructions a run:
+            // bunny render of a cached model 500² 14.27 → 14.15 M wasm
+            // fuel, 2000² 114.20 → 113.64 M).
             let (lo, hi) = (row + x, row + end);
-            let room = (row + tw - lo).min(4 * (end - x).div_ceil(4));
             shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE, DEFAULT_POWERS>(
                 &ctx,
                 &start,
@@ -773,7 +776,7 @@ fn shade_lanes_tile<
                 [&mut *r, &mut *g, &mut *b],
                 lo,
                 hi,
-                lo + room,
+                row + tw,
             );
             x = end;
         }
