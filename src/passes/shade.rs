@@ -463,31 +463,27 @@ const GROUPS: usize = QUANTITIES.div_ceil(4);
 /// normalised anyway, so its numerator Σ e_k (n_k / w_k) serves; the view
 /// vector eye − p likewise; only points (for point lights) and colours are
 /// divided by Σ e_k / w_k. Each sum is linear in the sample position, so
-/// it is kept as its value at the sub-triangle's vertex 0 and its changes
-/// one sample right and one fixed-point unit down: a run's start is two
+/// it is kept as its value at the centre of the tile's first sample and
+/// its changes one sample right and one down: a run's start is two
 /// multiply-adds a group (with the three edge functions evaluated in i64
 /// and weighted, a run of the bunny cost 91 wasm fuel, so 63: its render of
 /// a cached model 15.17 → 14.87 M fuel at 500², 127.1 → 125.0 M at 2000²;
 /// the colours moved by rounding only, the reference configs' 8-bit images
-/// not at all).
+/// not at all). (Kept at vertex 0, a run's offset from it cost seven
+/// instructions more in i64: 14.15 → 14.05 M fuel, 2000² 113.64 → 112.92 M.)
 #[derive(Clone, Copy)]
 struct LaneTri {
-    /// Vertex 0 (fixed point).
-    x0: i64,
-    y0: i64,
-    /// Each quantity at vertex 0, by group.
+    /// Each quantity at the tile's first sample, by group.
     origin: [F4; GROUPS],
     /// Each quantity's change one sample right, by group.
     step: [F4; GROUPS],
-    /// Each quantity's change one fixed-point unit down, by group.
+    /// Each quantity's change one sample down, by group.
     down: [F4; GROUPS],
 }
 
 impl Default for LaneTri {
     fn default() -> LaneTri {
         LaneTri {
-            x0: 0,
-            y0: 0,
             origin: [F4::zero(); GROUPS],
             step: [F4::zero(); GROUPS],
             down: [F4::zero(); GROUPS],
@@ -522,6 +518,7 @@ impl LaneTri {
         surface: &Surface,
         params: &Lighting,
         sub: usize,
+        tile: (u32, u32),
     ) -> LaneTri {
         let (t, normal, position) = corners(setup, surface, params, sub);
         let weighted = COLORS || POINTS;
@@ -592,28 +589,33 @@ impl LaneTri {
             })
         };
         let one = 256i64;
+        let step = sum(dir.map(|[_, dy]| (-dy * one) as f32));
+        let down = sum(dir.map(|[dx, _]| (dx * one) as f32));
+        // The tile's first sample centre from vertex 0, in samples (a
+        // multiple of 1/256, exact in f32 below 2^16 samples; the guard
+        // band keeps a vertex within about 2.5 frame widths of any sample
+        // it covers).
+        let centre = |o: u32, v: i32| ((o as i64 * one + one / 2 - v as i64) as f32) / one as f32;
+        let (right, below) = (F4::splat(centre(tile.0, x[0])), F4::splat(centre(tile.1, y[0])));
+        let origin = sum([area2 as f32, 0.0, 0.0]);
         LaneTri {
-            x0: x[0] as i64,
-            y0: y[0] as i64,
-            origin: sum([area2 as f32, 0.0, 0.0]),
-            step: sum(dir.map(|[_, dy]| (-dy * one) as f32)),
-            down: sum(dir.map(|[dx, _]| dx as f32)),
+            origin: std::array::from_fn(|g| {
+                origin[g].add(step[g].mul(right)).add(down[g].mul(below))
+            }),
+            step,
+            down,
         }
     }
 
-    /// Every quantity at the sample centre (`sx`, `sy`) (fixed point), by
+    /// Every quantity at the centre of the tile's sample (`x`, `y`), by
     /// group, three groups at a time.
     #[inline(always)]
-    fn at(&self, sx: i64, sy: i64) -> [F4; GROUPS] {
-        // In samples right (a multiple of 1/256, exact in f32 below 2^16
-        // samples; the guard band keeps a vertex within about 2.5 frame
-        // widths of any sample it covers) and fixed-point units down.
-        let right = F4::splat((sx - self.x0) as f32 * (1.0 / 256.0));
-        let down = F4::splat((sy - self.y0) as f32);
+    fn at(&self, x: usize, y: F4) -> [F4; GROUPS] {
+        let right = F4::splat(x as f32);
         std::array::from_fn(|g| {
             self.origin[g]
                 .add(self.step[g].mul(right))
-                .add(self.down[g].mul(down))
+                .add(self.down[g].mul(y))
         })
     }
 }
@@ -735,14 +737,13 @@ fn shade_lanes_tile<
         lights: &lights,
         ..*ctx
     };
-    let one = 256i64;
     let tw = tw as usize;
     // The ids apart from the data, so a slot's check reads one u32 array
     // (with (id, data) pairs: bunny 500² `shade` 8.7 M fuel; apart: 8.6).
     let mut cached = vec![NONE; LANE_CACHE];
     for y in 0..th as usize {
         let row = y * tw;
-        let sy = (oy as i64 + y as i64) * one + one / 2;
+        let down = F4::splat(y as f32);
         let mut x = 0;
         while x < tw {
             let id = ids[row + x];
@@ -759,15 +760,16 @@ fn shade_lanes_tile<
                     surface,
                     ctx.params,
                     id as usize,
+                    (ox, oy),
                 );
             }
             let tri = &cache[slot];
-            let start = tri.at((ox as i64 + x as i64) * one + one / 2, sy);
+            let start = tri.at(x, down);
             // The run's samples; its last chunk may load and store as far
-            // as the row's end (bounded by the run's chunks too, which
-            // never reach past them, the reach cost 10 instructions a run:
+            // as the row's end. (Bounded by the run's own chunks too, a
+            // bound they never pass, the reach cost 10 instructions a run:
             // bunny render of a cached model 500² 14.27 → 14.15 M wasm
-            // fuel, 2000² 114.20 → 113.64 M).
+            // fuel, 2000² 114.20 → 113.64 M.)
             let (lo, hi) = (row + x, row + end);
             shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE, DEFAULT_POWERS>(
                 &ctx,
@@ -993,17 +995,18 @@ mod tests {
 
     #[test]
     fn the_lane_cache_is_lent_once_at_a_time() {
+        let mark = |t: &LaneTri| t.origin[0].lanes()[0];
         with_lane_tris(|outer| {
-            outer[7].x0 = 12345;
+            outer[7].origin[0] = F4::splat(12345.0);
             // Borrowed already: the inner call gets an array of its own.
             with_lane_tris(|inner| {
-                assert_eq!(inner[7].x0, 0);
-                inner[7].x0 = 1;
+                assert_eq!(mark(&inner[7]), 0.0);
+                inner[7].origin[0] = F4::splat(1.0);
             });
-            assert_eq!(outer[7].x0, 12345);
+            assert_eq!(mark(&outer[7]), 12345.0);
         });
         // The thread's array is kept, slots and all, for the next tile.
-        with_lane_tris(|again| assert_eq!(again[7].x0, 12345));
+        with_lane_tris(|again| assert_eq!(mark(&again[7]), 12345.0));
     }
 
     #[test]
