@@ -846,16 +846,28 @@ fn shade_lanes_run<
             c[1].store_where(mask, g, at);
             c[2].store_where(mask, b, at);
         } else {
-            let c = c.map(F4::lanes);
-            for j in 0..left.min(4) {
-                (r[at + j], g[at + j], b[at + j]) = (c[0][j], c[1][j], c[2][j]);
-            }
+            store_first(c, [&mut *r, &mut *g, &mut *b], at, left);
         }
         at += 4;
         if at >= hi {
             break;
         }
         k = k.add(F4::splat(4.0));
+    }
+}
+
+/// The first `left` (< 4) lanes of `c` into the planes at `at`, one
+/// sample at a time: a run's last chunk at the very end of a row. Out of
+/// line: inlined, its code sat in the wasm block charged for every run's
+/// last partial chunk (bunny render of a cached model 500² 14.05 → 13.48 M
+/// fuel, 2000² 112.92 → 109.58 M, three lights 21.98 → 21.13 M).
+#[inline(never)]
+#[cold]
+fn store_first(c: [F4; 3], out: [&mut [f32]; 3], at: usize, left: usize) {
+    for (c, plane) in c.into_iter().zip(out) {
+        for (o, v) in plane[at..].iter_mut().zip(&c.lanes()[..left.min(4)]) {
+            *o = *v;
+        }
     }
 }
 
