@@ -5,10 +5,12 @@
 #
 # Builds the plugin with function names (the same wasm-opt flags as
 # scripts/build.sh, plus -g), a copy of wasmi 0.51.5 patched to count each
-# fuel charge (bench/fuelprof/wasmi-profile.patch, under target/fuelprof),
+# fuel charge and each instruction run (bench/fuelprof/wasmi-profile.patch,
+# under target/fuelprof),
 # and the profiler; then profiles the bunny's render of a cached model.
 # FUELPROF_FIRST=1: the first call. FUELPROF_DUMP=FILE: the top regions'
-# wasmi instructions. Needs wasm-opt (scripts/build.sh installs it).
+# wasmi instructions. FUELPROF_PAID=FILE: what the regions charged for code
+# that did not run pay for. Needs wasm-opt (scripts/build.sh installs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 options=${1:-'{"up":[0,1,0]}'}
@@ -20,7 +22,8 @@ if [ -z "$wasmi_src" ]; then
   cargo fetch -q
   wasmi_src=$(ls -d "${CARGO_HOME:-$HOME/.cargo}"/registry/src/*/wasmi-0.51.5 | head -1)
 fi
-if [ ! -f target/fuelprof/wasmi/src/profile.rs ]; then
+# (Again when the copy predates the patch's instruction counts.)
+if ! grep -qs FUEL_MAPS target/fuelprof/wasmi/src/profile.rs; then
   rm -rf target/fuelprof/wasmi
   mkdir -p target/fuelprof
   cp -r "$wasmi_src" target/fuelprof/wasmi

@@ -830,41 +830,47 @@ fn shade_lanes_run<
         };
         let base = COLORS.then(|| [0, 1, 2].map(|a| line(QC + a, k).mul(inv_w)));
         let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v);
-        let left = hi - at;
-        if left >= 4 {
-            // A whole chunk of the run: no mask (bunny render of a cached
-            // model 500² 14.71 → 14.78 M fuel, its runs being short, 2000²
-            // 124.7 → 120.7 M, aa 4 100.6 → 96.2 M).
+        if at + 4 < hi {
+            // A whole chunk with more of the run after it: no mask. (The
+            // last chunk's stores were charged to every chunk: in the same
+            // branch as an exactly full last chunk's, bunny render of a
+            // cached model 500² 13.34 → 13.31 M wasm fuel, 2000² 107.89 →
+            // 107.06 M; the chunks but the last in a loop of their own,
+            // the last one's code after it, 14.03 and 116.2 M.)
             for (c, plane) in c.into_iter().zip([&mut *r, &mut *g, &mut *b]) {
                 if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[at..at + 4]) {
                     c.store(d);
                 }
             }
-        } else if at + 4 <= reach {
+            at += 4;
+            k = k.add(F4::splat(4.0));
+            continue;
+        }
+        // The run's last chunk, 1 to 4 samples.
+        let left = hi - at;
+        if at + 4 <= reach {
             let mask = U4::first(left);
             c[0].store_where(mask, r, at);
             c[1].store_where(mask, g, at);
             c[2].store_where(mask, b, at);
         } else {
-            store_first(c, [&mut *r, &mut *g, &mut *b], at, left);
+            store_first(c, &mut *r, &mut *g, &mut *b, at, left);
         }
-        at += 4;
-        if at >= hi {
-            break;
-        }
-        k = k.add(F4::splat(4.0));
+        break;
     }
 }
 
-/// The first `left` (< 4) lanes of `c` into the planes at `at`, one
+/// The first `left` (≤ 4) lanes of `c` into the planes at `at`, one
 /// sample at a time: a run's last chunk at the very end of a row. Out of
 /// line: inlined, its code sat in the wasm block charged for every run's
-/// last partial chunk (bunny render of a cached model 500² 14.05 → 13.48 M
-/// fuel, 2000² 112.92 → 109.58 M, three lights 21.98 → 21.13 M).
+/// last partial chunk (wasmi charges a block's code on entry, branches
+/// past it or not: bunny render of a cached model 500² 14.05 → 13.48 M
+/// fuel, 2000² 112.92 → 109.58 M, three lights 21.98 → 21.13 M). Its
+/// planes apart, not an array in memory: 13.34 M, 2000² 107.89 M.
 #[inline(never)]
 #[cold]
-fn store_first(c: [F4; 3], out: [&mut [f32]; 3], at: usize, left: usize) {
-    for (c, plane) in c.into_iter().zip(out) {
+fn store_first(c: [F4; 3], r: &mut [f32], g: &mut [f32], b: &mut [f32], at: usize, left: usize) {
+    for (c, plane) in c.into_iter().zip([r, g, b]) {
         for (o, v) in plane[at..].iter_mut().zip(&c.lanes()[..left.min(4)]) {
             *o = *v;
         }

@@ -12,6 +12,10 @@
 //! regions (total, entries, fuel per entry, function, instruction offset);
 //! `FUELPROF_DUMP=FILE` writes the wasmi instructions of those regions
 //! (`FUELPROF_ALL=1`: past the region's end too, to see what follows).
+//! Then the regions charged most for instructions that did not run (the
+//! patch records which `ConsumeFuel` pays for each instruction and counts
+//! each dispatch); `FUELPROF_PAID=FILE` lists the instructions each of
+//! them pays for, with how often each ran.
 //! Built against wasmi patched by `wasmi-profile.patch` (see
 //! `bench/fuelprof.sh`); a development tool, not part of Maquette.
 use std::collections::HashMap;
@@ -60,12 +64,29 @@ fn main() {
     let mut per_func: HashMap<u32, u64> = HashMap::new();
     // (total, entries, fuel per entry, function, offset, address)
     let mut regions: Vec<(u64, u64, u64, u32, usize, usize)> = Vec::new();
+    // (fuel charged but not dispatched, entries, fuel per entry,
+    // dispatched per entry, function, offset)
+    let mut idle: Vec<(i64, u64, u64, f64, u32, usize)> = Vec::new();
     let mut total = 0;
-    for (&ip, &(count, f)) in &prof.hits {
+    // Each dispatched instruction to the region that pays for it.
+    let maps = wasmi::profile::FUEL_MAPS.lock().unwrap().take().unwrap_or_default();
+    let mut ran: HashMap<usize, u64> = HashMap::new();
+    let dispatched = wasmi::profile::take_dispatched();
+    for (&ip, &n) in &dispatched {
+        let Some((func, off, _)) = locate(ip) else { continue };
+        let Some(&payer) = maps.get(&func).and_then(|m| m.get(off)) else { continue };
+        if payer != u32::MAX {
+            let size = std::mem::size_of::<wasmi_ir::Instruction>();
+            *ran.entry(ip - (off - payer as usize) * size).or_default() += n;
+        }
+    }
+    for (&ip, &(count, f, _)) in &prof.hits {
         total += count * f;
         let (func, off, _) = locate(ip).unwrap_or((u32::MAX, 0, 0));
         *per_func.entry(func).or_default() += count * f;
         regions.push((count * f, count, f, func, off, ip));
+        let ran = ran.get(&ip).copied().unwrap_or(0);
+        idle.push(((count * f) as i64 - ran as i64, count, f, ran as f64 / count as f64, func, off));
     }
     let which = if first_only { "first call" } else { "render of the cached model" };
     println!("call fuel {fuel} ({which}); in regions {total}; the rest is lazy translation (7 fuel a byte of each function first called)");
@@ -83,6 +104,47 @@ fn main() {
     };
     for r in regions.iter().take(top) {
         println!("{}", line(r, 70));
+    }
+    // wasmi charges a block's fuel on entry for all its straight-line
+    // code, nested `block`s included, whether a branch skips them or not:
+    // code a hot region is charged for and seldom runs (a rare path, a
+    // panic call) shows here. Calls blur it: a callee's instructions after
+    // its last `ConsumeFuel` and the caller's after the return count to the
+    // callee's region.
+    idle.sort_by(|a, b| b.0.cmp(&a.0));
+    println!("\n== charged, not run: Mfuel, entries x fuel per entry (run per entry), function, instruction offset");
+    for r in idle.iter().take(top.min(25)) {
+        println!(
+            "{:8.3} M {:9} x {:6} ({:6.1})  {:5} @{:6} {}",
+            r.0 as f64 / 1e6, r.1, r.2, r.3, r.4, r.5, name(r.4, 60)
+        );
+    }
+    // `FUELPROF_PAID=FILE`: the instructions each of those regions pays
+    // for, wherever they lie, with how often each ran.
+    if let Ok(path) = std::env::var("FUELPROF_PAID") {
+        let size = std::mem::size_of::<wasmi_ir::Instruction>();
+        let mut out = String::new();
+        for r in idle.iter().take(top.min(25)) {
+            let (Some(map), Some(f)) = (maps.get(&r.4), funcs.iter().find(|f| f.0 == r.4)) else {
+                continue;
+            };
+            out += &format!(
+                "\n==== {:.3} M not run: {} x {} (run {:.1}) @{} {}\n",
+                r.0 as f64 / 1e6, r.1, r.2, r.3, r.5, name(r.4, 200)
+            );
+            for (k, &payer) in map.iter().enumerate() {
+                if payer as usize != r.5 {
+                    continue;
+                }
+                let ip = f.1 + k * size;
+                // SAFETY: as in the dump below: inside a live compiled function.
+                #[allow(unsafe_code)]
+                let text = format!("{:?}", unsafe { &*(ip as *const wasmi_ir::Instruction) });
+                let n = dispatched.get(&ip).copied().unwrap_or(0);
+                out += &format!("  {n:9} @{k:6} {}\n", text.chars().take(150).collect::<String>());
+            }
+        }
+        std::fs::write(&path, out).expect("the paid listing");
     }
     if let Ok(path) = std::env::var("FUELPROF_DUMP") {
         let all = std::env::var("FUELPROF_ALL").is_ok();
