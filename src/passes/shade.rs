@@ -512,8 +512,38 @@ impl LaneTri {
     /// and the colours are left at zero and the file's colours not looked up
     /// (bunny 500²: 2,550 of these a render; its render of a cached model
     /// 20.04 → 19.70 M fuel).
+    /// A sub-triangle the near plane clipped takes a copy of its own,
+    /// through an opaque pointer so that no optimiser inlines it: the
+    /// mixing of its corners' attributes was charged to every
+    /// sub-triangle's setup, clipped or not (bunny render of a cached model
+    /// 500² 13.31 → 13.13 M wasm fuel, 2000² 107.06 → 106.75 M).
     #[inline(never)]
     fn new<const PERSPECTIVE: bool, const COLORS: bool, const POINTS: bool>(
+        setup: &Setup,
+        surface: &Surface,
+        params: &Lighting,
+        sub: usize,
+        tile: (u32, u32),
+    ) -> LaneTri {
+        if setup.clip_ref[sub] < SWAPPED {
+            let clipped = LaneTri::build::<PERSPECTIVE, COLORS, POINTS, true>;
+            return std::hint::black_box(clipped as fn(_, _, _, _, _) -> _)(
+                setup, surface, params, sub, tile,
+            );
+        }
+        LaneTri::build::<PERSPECTIVE, COLORS, POINTS, false>(setup, surface, params, sub, tile)
+    }
+
+    /// [`new`](Self::new) for a sub-triangle that is its original triangle
+    /// (`CLIPPED` false: its vertices in order or with 1 and 2 swapped) or
+    /// one the near plane cut from it.
+    #[inline(always)]
+    fn build<
+        const PERSPECTIVE: bool,
+        const COLORS: bool,
+        const POINTS: bool,
+        const CLIPPED: bool,
+    >(
         setup: &Setup,
         surface: &Surface,
         params: &Lighting,
@@ -553,13 +583,14 @@ impl LaneTri {
                 [position[0], position[2], position[1]],
                 [base[0], base[2], base[1]],
             ),
-            r => {
+            r if CLIPPED => {
                 let b = setup.clip_bary[r as usize];
                 let mix = |a: [Vec3; 3]| {
                     [0, 1, 2].map(|k| a[0] * b[k][0] + a[1] * b[k][1] + a[2] * b[k][2])
                 };
                 (mix(normal), mix(position), mix(base))
             }
+            _ => (normal, position, base),
         };
         let eye = Vec3::from_array(params.eye);
         // `weight[k][q]`: W_k of quantity q.
@@ -596,7 +627,10 @@ impl LaneTri {
         // band keeps a vertex within about 2.5 frame widths of any sample
         // it covers).
         let centre = |o: u32, v: i32| ((o as i64 * one + one / 2 - v as i64) as f32) / one as f32;
-        let (right, below) = (F4::splat(centre(tile.0, x[0])), F4::splat(centre(tile.1, y[0])));
+        let (right, below) = (
+            F4::splat(centre(tile.0, x[0])),
+            F4::splat(centre(tile.1, y[0])),
+        );
         let origin = sum([area2 as f32, 0.0, 0.0]);
         LaneTri {
             origin: std::array::from_fn(|g| {
@@ -939,21 +973,35 @@ mod tests {
         b.finish()
     }
 
-    /// Shades the sheet under the default camera through the lanes path and
-    /// through the scalar every-light path; returns the largest difference.
+    /// Shades the sheet under the default camera (`near`: from just above
+    /// it, so that the near plane cuts the triangles under the eye) through
+    /// the lanes path and through the scalar every-light path; returns the
+    /// largest difference.
     fn lanes_against_scalar(
         lights: Vec<Source>,
         colors: bool,
         perspective: bool,
         (shininess, fresnel): (f32, f32),
+        near: bool,
     ) -> f32 {
         let mesh = sheet();
+        // Near, the clipped sub-triangles are at the frame's bottom: the
+        // one tile shaded below covers the whole frame.
+        let side = if near { 64 } else { 80 };
         let frame = FrameSize {
-            width: 80,
-            height: 80,
+            width: side,
+            height: side,
             factor: 1,
         };
-        let config = crate::config::Config::default();
+        let config = if near {
+            crate::config::Config::from_json(
+                r#"{"camera": [0.05, -0.2, 0.2], "center": [0, 1, -0.3],
+                    "auto_center": false, "auto_fit": false}"#,
+            )
+            .expect("a config")
+        } else {
+            crate::config::Config::default()
+        };
         let camera = crate::camera::resolve(&config, &mesh, 1.0).expect("a camera");
         let setup = Setup::new(
             &mesh,
@@ -984,6 +1032,15 @@ mod tests {
         rasterize_tile(&setup, 0, rect, &mut ids, &mut depth);
         let covered = ids.iter().filter(|&&id| id != NONE).count();
         assert!(covered > 1000, "the sheet covers {covered} samples");
+        let clipped = ids
+            .iter()
+            .filter(|&&id| id != NONE && setup.clip_ref[id as usize] < SWAPPED)
+            .count();
+        assert_eq!(
+            clipped > 100,
+            near,
+            "{clipped} samples of clipped sub-triangles"
+        );
         let mut a = [vec![-1f32; n], vec![-1f32; n], vec![-1f32; n]];
         let mut b = a.clone();
         {
@@ -1052,14 +1109,14 @@ mod tests {
         for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
             for lights in [&key, &three] {
                 for colors in [false, true] {
-                    for perspective in [true, false] {
+                    for (perspective, near) in [(true, false), (false, false), (true, true)] {
                         let worst =
-                            lanes_against_scalar(lights.clone(), colors, perspective, powers);
+                            lanes_against_scalar(lights.clone(), colors, perspective, powers, near);
                         // Rounding only: far below one 8-bit step.
                         assert!(
                             worst < 2e-5,
                             "{} lights, colours {colors}, perspective {perspective}, \
-                             powers {powers:?}: {worst}",
+                             near {near}, powers {powers:?}: {worst}",
                             lights.len()
                         );
                     }

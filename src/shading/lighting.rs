@@ -1257,11 +1257,15 @@ mod tests {
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
                 let (at, n, v) = (vec4(&|j| s[j].1), vec4(&|j| s[j].0), vec4(&|j| s[j].2));
                 let base = Some([0, 1, 2].map(|k| f4(&|j| s[j].3[k])));
-                let c = lanes_of.light::<true, false, false>(base, at, n, v).map(F4::lanes);
+                let c = lanes_of
+                    .light::<true, false, false>(base, at, n, v)
+                    .map(F4::lanes);
                 // One base for all four, folded into the factors.
                 let one = [0.3, 0.6, 0.9];
                 let folded = lanes_of.with_base(one);
-                let f = folded.light::<true, false, false>(None, at, n, v).map(F4::lanes);
+                let f = folded
+                    .light::<true, false, false>(None, at, n, v)
+                    .map(F4::lanes);
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
                     let want = p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m);
                     let got = [c[0][j], c[1][j], c[2][j]];
