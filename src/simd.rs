@@ -79,16 +79,36 @@ mod imp {
             #[allow(unsafe_code)]
             F4(unsafe { v128_load(a.as_ptr() as *const v128) })
         }
-        /// Writes the lanes where `m` is set into `s[i..i + 4]`.
+        /// `c[k]` into `planes[k][i..i + 4]`, the one bound of the three
+        /// checked once (nothing written if a plane is too short), with no
+        /// panic path: the shade pass's chunks (see `shade_lanes_run`).
         #[inline(always)]
-        pub fn store_where(self, m: U4, s: &mut [f32], i: usize) {
-            if let Ok(a) = <&mut [f32; 4]>::try_from(&mut s[i..i + 4]) {
-                let p = a.as_mut_ptr() as *mut v128;
-                // SAFETY: `a` is 16 readable and writable bytes; v128
-                // loads and stores need no alignment.
-                #[allow(unsafe_code)]
-                unsafe {
-                    v128_store(p, v128_bitselect(self.0, v128_load(p), m.0))
+        pub fn store3(c: [F4; 3], planes: [&mut [f32]; 3], i: usize) {
+            let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
+            if i < n && n - i >= 4 {
+                for (c, plane) in c.into_iter().zip(planes) {
+                    // SAFETY: i + 4 ≤ n, the plane's length at most; v128
+                    // stores need no alignment.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        v128_store(plane.as_mut_ptr().add(i) as *mut v128, c.0)
+                    }
+                }
+            }
+        }
+        /// [`store3`](Self::store3) of the lanes where `m` is set (the
+        /// others keep what is there).
+        #[inline(always)]
+        pub fn store3_where(c: [F4; 3], m: U4, planes: [&mut [f32]; 3], i: usize) {
+            let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
+            if i < n && n - i >= 4 {
+                for (c, plane) in c.into_iter().zip(planes) {
+                    // SAFETY: as in `store3`; v128 loads need no alignment either.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        let p = plane.as_mut_ptr().add(i) as *mut v128;
+                        v128_store(p, v128_bitselect(c.0, v128_load(p), m.0))
+                    }
                 }
             }
         }
@@ -381,10 +401,24 @@ mod imp {
             F4(s[i..i + 4].try_into().unwrap_or([0.0; 4]))
         }
         #[inline(always)]
-        pub fn store_where(self, m: U4, s: &mut [f32], i: usize) {
-            for (k, o) in s[i..i + 4].iter_mut().enumerate() {
-                if m.0[k] != 0 {
-                    *o = self.0[k];
+        pub fn store3(c: [F4; 3], planes: [&mut [f32]; 3], i: usize) {
+            let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
+            if i < n && n - i >= 4 {
+                for (c, plane) in c.into_iter().zip(planes) {
+                    plane[i..i + 4].copy_from_slice(&c.0);
+                }
+            }
+        }
+        #[inline(always)]
+        pub fn store3_where(c: [F4; 3], m: U4, planes: [&mut [f32]; 3], i: usize) {
+            let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
+            if i < n && n - i >= 4 {
+                for (c, plane) in c.into_iter().zip(planes) {
+                    for (k, o) in plane[i..i + 4].iter_mut().enumerate() {
+                        if m.0[k] != 0 {
+                            *o = c.0[k];
+                        }
+                    }
                 }
             }
         }
@@ -677,13 +711,26 @@ mod tests {
         assert_eq!(a.gt(b).select_f(a, b).lanes(), [3.0, 0.5, 0.0, 9.0]);
         let none = U4::new(u32::MAX, 0, u32::MAX, 5).eq(U4::splat(u32::MAX));
         assert_eq!(none.not().bitmask(), 0b1010);
-        let mut out = [0.0f32; 6];
-        a.store_where(U4::from_bools([true, false, true, true]), &mut out, 1);
-        assert_eq!(out, [0.0, 1.0, 0.0, 0.0, 9.0, 0.0]);
+        let (mut x, mut y, mut z) = ([0.0f32; 6], [0.0f32; 6], [0.0f32; 7]);
+        let m = U4::from_bools([true, false, true, true]);
+        F4::store3_where([a, b, a], m, [&mut x, &mut y, &mut z], 1);
+        assert_eq!(x, [0.0, 1.0, 0.0, 0.0, 9.0, 0.0]);
+        assert_eq!(y, [0.0, 3.0, 0.0, -1.0, 2.0, 0.0]);
+        assert_eq!(z[..6], x);
         let mut t = [1.0f32; 6];
-        F4::new(5.0, 6.0, 7.0, 8.0).store_where(U4::first(2), &mut t, 2);
+        let five = F4::new(5.0, 6.0, 7.0, 8.0);
+        F4::store3_where([five; 3], U4::first(2), [&mut t, &mut x, &mut y], 2);
         assert_eq!(t, [1.0, 1.0, 5.0, 6.0, 1.0, 1.0]);
         assert_eq!(F4::at(&t, 1).lanes(), [1.0, 5.0, 6.0, 1.0]);
+        F4::store3([five; 3], [&mut x, &mut y, &mut z], 1);
+        assert_eq!(x, [0.0, 5.0, 6.0, 7.0, 8.0, 0.0]);
+        assert_eq!((&y[1..5], &z[1..5]), (&five.lanes()[..], &five.lanes()[..]));
+        // Past the shortest plane's end: nothing is written anywhere.
+        let before = (x, y, z);
+        F4::store3([b; 3], [&mut x, &mut y, &mut z], 3);
+        F4::store3_where([b; 3], U4::first(4), [&mut x, &mut y, &mut z], 3);
+        F4::store3([b; 3], [&mut x, &mut y, &mut z], usize::MAX - 1);
+        assert_eq!((x, y, z), before);
         assert_eq!(U4::first(0).bitmask(), 0);
         assert_eq!(U4::first(9).bitmask(), 0b1111);
         let u = unit([F4::splat(3.0), F4::splat(0.0), F4::new(4.0, 0.0, 4.0, 4.0)]);

@@ -871,11 +871,12 @@ fn shade_lanes_run<
             // cached model 500² 13.34 → 13.31 M wasm fuel, 2000² 107.89 →
             // 107.06 M; the chunks but the last in a loop of their own,
             // the last one's code after it, 14.03 and 116.2 M.)
-            for (c, plane) in c.into_iter().zip([&mut *r, &mut *g, &mut *b]) {
-                if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[at..at + 4]) {
-                    c.store(d);
-                }
-            }
+            // One bound for the three planes, no panic path (a bound and a
+            // panic path a plane, charged to every chunk, the last too:
+            // bunny render of a cached model 500² 13.13 → 13.06 M wasm fuel,
+            // 2000² 106.75 → 105.46 M; the last chunk's likewise, 12.92 and
+            // 105.27 M).
+            F4::store3(c, [&mut *r, &mut *g, &mut *b], at);
             at += 4;
             k = k.add(F4::splat(4.0));
             continue;
@@ -883,10 +884,7 @@ fn shade_lanes_run<
         // The run's last chunk, 1 to 4 samples.
         let left = hi - at;
         if at + 4 <= reach {
-            let mask = U4::first(left);
-            c[0].store_where(mask, r, at);
-            c[1].store_where(mask, g, at);
-            c[2].store_where(mask, b, at);
+            F4::store3_where(c, U4::first(left), [&mut *r, &mut *g, &mut *b], at);
         } else {
             store_first(c, &mut *r, &mut *g, &mut *b, at, left);
         }
