@@ -45,7 +45,13 @@ if command -v "$wasm_opt" >/dev/null 2>&1; then
   # over 5000 instructions apart: bunny 500² render of a cached model 24.4 →
   # 23.2 M fuel, first call 38.8 → 37.3 M, 2000² 195.4 → 181.9 M, aa 4
   # 153.9 → 140.1 M (300: 24.5 M render; 2000–10000 all 23.2 M).
-  "$wasm_opt" -O4 --one-caller-inline-max-function-size=5000 \
+  # --flatten --rereloop first: Binaryen rebuilds each function's control
+  # flow from its basic blocks before -O4, and what comes out has fewer
+  # wasm `block`s whose skipped code wasmi charges on entry: bunny 500²
+  # render of a cached model 12.92 → 12.57 M fuel, first call 22.57 →
+  # 21.40 M, 2000² 105.27 → 104.98 M (-O4 before them too: 13.40 M;
+  # --converge: 12.91 M at twice the build time).
+  "$wasm_opt" --flatten --rereloop -O4 --one-caller-inline-max-function-size=5000 \
     --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
     --enable-nontrapping-float-to-int --enable-multivalue --enable-reference-types \
     --enable-simd "$wasm" -o typst/maquette.wasm
