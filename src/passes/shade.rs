@@ -610,9 +610,17 @@ impl LaneTri {
         // Σ_k W_k·c_k for the edge functions' coefficients c_k, in lanes
         // (as scalars, quantity by quantity and then packed: the bunny's
         // render of a cached model 14.87 → 14.71 M wasm fuel).
+        // Without the weight, the last group holds nothing but zeros; the
+        // origin's sum is only its first term, its coefficients being twice
+        // the area, 0 and 0 (bunny render of a cached model 500² 12.57 →
+        // 12.51 M wasm fuel, 2000² 104.98 → 104.87 M).
         let weight = weight.map(groups);
+        let live = |g: usize| weighted || g < QS / 4 + 1;
         let sum = |c: [f32; 3]| -> [F4; GROUPS] {
             std::array::from_fn(|g| {
+                if !live(g) {
+                    return F4::zero();
+                }
                 F4::splat(c[0])
                     .mul(weight[0][g])
                     .add(F4::splat(c[1]).mul(weight[1][g]))
@@ -631,10 +639,13 @@ impl LaneTri {
             F4::splat(centre(tile.0, x[0])),
             F4::splat(centre(tile.1, y[0])),
         );
-        let origin = sum([area2 as f32, 0.0, 0.0]);
         LaneTri {
             origin: std::array::from_fn(|g| {
-                origin[g].add(step[g].mul(right)).add(down[g].mul(below))
+                if !live(g) {
+                    return F4::zero();
+                }
+                let origin = weight[0][g].mul(F4::splat(area2 as f32));
+                origin.add(step[g].mul(right)).add(down[g].mul(below))
             }),
             step,
             down,
