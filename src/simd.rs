@@ -605,12 +605,14 @@ impl F4 {
         F4::splat(0.0)
     }
 
-    /// `self` where it is positive, else 0 (0 for NaN, like `max(0.0)`).
-    /// One `pmax` (`0 < self ? self : 0`, the same lanes as a compare and a
-    /// select, one operation fewer: two a chunk of the shade pass).
+    /// `self` where it is positive, else −0 (−0 for NaN too: `max(0.0)`
+    /// but for the sign of a zero). One `pmax` against −0: against +0,
+    /// LLVM makes `0 < self ? self : 0` a compare and an `and` (+0 being
+    /// all zero bits), two operations (bunny render of a cached model 500²
+    /// 12.51 → 12.50 M wasm fuel, 2000² 104.87 → 104.40 M: two a chunk).
     #[inline(always)]
     pub fn pos(self) -> F4 {
-        F4::zero().max(self)
+        F4::splat(-0.0).max(self)
     }
 
     /// `1 / sqrt(self)` where `self` is positive, else 0.
@@ -701,11 +703,11 @@ mod tests {
         assert_eq!(a.mul(b).lanes(), [3.0, -1.0, -0.0, 18.0]);
         assert_eq!(a.div(b).lanes(), [1.0 / 3.0, -4.0, -0.0, 4.5]);
         assert_eq!(a.pos().lanes(), [1.0, 0.0, 0.0, 9.0]);
-        // NaN and −0 give +0, as `max(0.0)` does.
-        let odd = F4::new(f32::NAN, -0.0, f32::INFINITY, f32::NEG_INFINITY).pos();
+        // NaN, zeros and negatives give −0 (`max(0.0)` gives +0).
+        let odd = F4::new(f32::NAN, 0.0, f32::INFINITY, f32::NEG_INFINITY).pos();
         assert_eq!(
             odd.lanes().map(f32::to_bits),
-            [0.0, 0.0, f32::INFINITY, 0.0].map(f32::to_bits)
+            [-0.0, -0.0, f32::INFINITY, -0.0].map(f32::to_bits)
         );
         assert_eq!(a.rsqrt_or_zero().lanes(), [1.0, 0.0, 0.0, 1.0 / 3.0]);
         assert_eq!(a.gt(b).select_f(a, b).lanes(), [3.0, 0.5, 0.0, 9.0]);
