@@ -1187,7 +1187,7 @@ pub fn for_each_span(
         let base = y * stride + bx0 as usize;
         let z0 = z_row0 + dzdy * row as f32;
         let (lo, hi) = if full {
-            (0, w - 1)
+            (0, w as i64 - 1)
         } else {
             let (mut lo, mut hi) = (0i64, w as i64 - 1);
             for k in 0..3 {
@@ -1206,19 +1206,22 @@ pub fn for_each_span(
                     q[k] += 1;
                 }
             }
-            if lo > hi {
-                continue;
-            }
-            // 0 ≤ lo ≤ hi ≤ w − 1: both bounds only ever tighten.
-            (lo as usize, hi as usize)
+            (lo, hi)
         };
-        visit(Span {
-            base,
-            lo,
-            hi,
-            z0,
-            dzdx,
-        });
+        // 0 ≤ lo ≤ hi ≤ w − 1 when the row has samples: both bounds only
+        // ever tighten. An `if` around the visit, not a `continue` past it:
+        // with the `continue`, the visit's setup was charged to every row
+        // in the wasm build, empty or not (bunny raster 2000² 16.56 →
+        // 16.05 M fuel, the render of a cached model 104.40 → 103.89 M).
+        if lo <= hi {
+            visit(Span {
+                base,
+                lo: lo as usize,
+                hi: hi as usize,
+                z0,
+                dzdx,
+            });
+        }
     }
 }
 
