@@ -615,7 +615,7 @@ impl LaneTri {
         // the area, 0 and 0 (bunny render of a cached model 500² 12.57 →
         // 12.51 M wasm fuel, 2000² 104.98 → 104.87 M).
         let weight = weight.map(groups);
-        let live = |g: usize| weighted || g < QS / 4 + 1;
+        let live = |g: usize| weighted || g < (QV + 3).div_ceil(4);
         let sum = |c: [f32; 3]| -> [F4; GROUPS] {
             std::array::from_fn(|g| {
                 if !live(g) {
