@@ -381,14 +381,20 @@ fn frame_memory_follows_the_features() {
     // lumas and the FXAA output too (4 bytes each per pixel).
     assert_eq!(mem(json!({"antialias": 0})).0, 4 * px);
     assert_eq!(mem(json!({"antialias": 1})).0, 3 * 4 * px);
-    // Supersampling grows the tile scratch (16× the samples at 4×4), not the frame.
+    // Supersampling grows the tile scratch, not the frame: 16× the samples
+    // a pixel at 4×4, in tiles of a quarter of the pixels (64² against 128²,
+    // `FrameSize::tile_edge`).
     let (f0, t0) = mem(json!({"antialias": 0}));
     let (f4, t4) = mem(json!({"antialias": 4}));
     assert_eq!(f4, f0);
-    assert_eq!(t4, 16 * t0);
+    assert_eq!(t4, 4 * t0);
     // A stroke adds one tile plane of f32 ×3 per sample.
     let (_, ts) = mem(json!({"antialias": 0, "stroke": "#000000"}));
-    assert_eq!(ts, t0 + 64 * 64 * 3 * 4);
+    let edge = plan(&mesh, &config(&json!({"antialias": 0})))
+        .frame
+        .tile_edge() as usize;
+    assert_eq!(edge, 128);
+    assert_eq!(ts, t0 + edge * edge * 3 * 4);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use super::{Access, Format, FrameSize, Graph, PassNode, PlaneDesc, PlaneId, Scope, TILE};
+use super::{Access, Format, FrameSize, Graph, PassNode, PlaneDesc, PlaneId, Scope};
 use crate::{bail, Result};
 
 /// A run of passes executed tile by tile without a barrier.
@@ -189,7 +189,7 @@ impl Plan {
     pub fn memory(&self) -> (usize, usize) {
         let frame_px = self.frame.width as usize * self.frame.height as usize;
         let frame = self.frame_slots.iter().map(|f| f.bytes() * frame_px).sum();
-        let tile_px = (TILE * self.frame.factor).pow(2) as usize;
+        let tile_px = (self.frame.tile_edge() * self.frame.factor).pow(2) as usize;
         let tile = self
             .tile_slots
             .iter()
@@ -205,13 +205,15 @@ impl fmt::Display for Plan {
         let fr = self.frame;
         writeln!(
             f,
-            "plan {}x{} px, {}x{} samples/px, {}x{} tiles of {TILE}x{TILE}",
+            "plan {}x{} px, {}x{} samples/px, {}x{} tiles of {}x{}",
             fr.width,
             fr.height,
             fr.factor,
             fr.factor,
             fr.tiles_x(),
-            fr.tiles_y()
+            fr.tiles_y(),
+            fr.tile_edge(),
+            fr.tile_edge()
         )?;
         let plane = |id: &PlaneId| {
             let d = &self.planes[id.0];

@@ -5,7 +5,7 @@ use std::sync::Mutex;
 use smallvec::SmallVec;
 
 use super::plane::{Buffer, ChanMut, PlaneMut, PlaneRef};
-use super::{tiles, PassCtx, Plan, PlaneDesc, PlaneId, Scope, TILE};
+use super::{tiles, PassCtx, Plan, PlaneDesc, PlaneId, Scope};
 use crate::{Error, Result};
 
 /// A complete plane handed to an [`Observer`]: tile planes are assembled over
@@ -57,13 +57,13 @@ impl Plan {
             }
 
             let slots: Vec<usize> = taken.iter().map(|(k, _)| *k).collect();
-            // Cut every taken buffer into bands of TILE rows; band b gets one
+            // Cut every taken buffer into bands of a tile's rows; band b gets one
             // chunk of each, in `taken` order.
             let mut bands: Vec<(usize, Vec<ChanMut>)> =
                 (0..band_count).map(|b| (b, Vec::new())).collect();
             for (_, buf) in taken.iter_mut() {
                 for (b, chunk) in buf
-                    .bands_mut(frame.width as usize, TILE as usize)
+                    .bands_mut(frame.width as usize, frame.tile_edge() as usize)
                     .into_iter()
                     .enumerate()
                 {
@@ -85,7 +85,7 @@ impl Plan {
                         .iter()
                         .map(|f| {
                             let mut buf = Buffer::default();
-                            buf.ensure(*f, (TILE * frame.factor).pow(2) as usize);
+                            buf.ensure(*f, (frame.tile_edge() * frame.factor).pow(2) as usize);
                             buf
                         })
                         .collect();
@@ -211,7 +211,7 @@ impl Plan {
             // their writer, read-only to later passes of the stage.
             let mut band_refs: SmallVec<[Option<ChanMut>; 8]> =
                 band_chans.iter_mut().map(|c| Some(c.reborrow())).collect();
-            let band_y0 = band * TILE;
+            let band_y0 = band * self.frame.tile_edge();
             let mut inputs = SmallVec::new();
             for &(r, _) in &pass.reads {
                 let d = &self.planes[r.0];
@@ -279,7 +279,7 @@ impl Plan {
             let mut ctx = PassCtx {
                 tile,
                 frame: self.frame,
-                band_y0: band * TILE,
+                band_y0,
                 inputs,
                 outputs,
             };

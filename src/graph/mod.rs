@@ -19,7 +19,7 @@ pub mod tiles;
 pub use compile::{Plan, Stage};
 pub use execute::{Observer, PlaneView};
 pub use plane::{Buffer, Format, PlaneDesc, PlaneMut, PlaneRef, Scope};
-pub use tiles::{FrameSize, TileRect, TILE};
+pub use tiles::{FrameSize, TileRect, MAX_TILE};
 
 use crate::Result;
 

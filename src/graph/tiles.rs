@@ -1,7 +1,8 @@
-//! The tile grid: 64×64-pixel tiles in bands of rows; one body, two drivers (rayon or a loop).
+//! The tile grid: square tiles in bands of rows; one body, two drivers (rayon or a loop).
 
-/// Tile edge in output pixels.
-pub const TILE: u32 = 64;
+/// The largest tile edge in output pixels (what fixed-size row buffers hold):
+/// see [`FrameSize::tile_edge`].
+pub const MAX_TILE: u32 = 128;
 
 /// The output image and its sampling: `factor`×`factor` samples per pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -12,12 +13,30 @@ pub struct FrameSize {
 }
 
 impl FrameSize {
+    /// Tile edge in output pixels: 128 at one sample per pixel, 64 when
+    /// supersampled (128 × 128 or 256 × 256 samples). Each tile and each
+    /// of its rows has a fixed cost in every pass (bins, row setup, the
+    /// graph's views); wider tiles share it among more samples until the
+    /// tile outgrows what its passes keep at hand. Bunny render of a cached
+    /// model in wasm fuel, tiles of 64 / 96 / 128 / 192 / 256 pixels at one
+    /// sample: 500² 12.48 / 12.39 / 12.24 / 12.34 / 12.74 M, 2000² 103.9 /
+    /// 97.9 / 95.6 / 94.6 / 94.1 M (shade's lane cache at 512 slots; the
+    /// slower 2000² of 128 is the 500²'s gain); at 2 × 2 samples 64 /
+    /// 128: 33.96 / 35.77 M, at 4 × 4, 77.0 / 83.2 M.
+    pub fn tile_edge(&self) -> u32 {
+        if self.factor == 1 {
+            MAX_TILE
+        } else {
+            64
+        }
+    }
+
     pub fn tiles_x(&self) -> u32 {
-        self.width.div_ceil(TILE)
+        self.width.div_ceil(self.tile_edge())
     }
 
     pub fn tiles_y(&self) -> u32 {
-        self.height.div_ceil(TILE)
+        self.height.div_ceil(self.tile_edge())
     }
 
     /// Sample-space size (output size × factor).
@@ -26,14 +45,14 @@ impl FrameSize {
     }
 
     pub fn tile(&self, tx: u32, ty: u32) -> TileRect {
-        let x = tx * TILE;
-        let y = ty * TILE;
+        let edge = self.tile_edge();
+        let (x, y) = (tx * edge, ty * edge);
         TileRect {
             index: (ty * self.tiles_x() + tx) as usize,
             x,
             y,
-            w: TILE.min(self.width - x),
-            h: TILE.min(self.height - y),
+            w: edge.min(self.width - x),
+            h: edge.min(self.height - y),
             factor: self.factor,
         }
     }

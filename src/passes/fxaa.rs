@@ -133,12 +133,18 @@ pub fn add(
             // group on the default bunny at 500² and 2000², 2.7 with the
             // curvature colours: FXAA 3.541 → 3.263 M fuel, 2000² 29.61 →
             // 28.58 M, curvature 6.743 → 5.845 M).
-            let mut edges = img.find_edges(a, b, py);
-            while edges != 0 {
-                let k = edges.trailing_zeros() & !3;
-                let lanes = (edges >> k) as u32 & 15;
-                edges &= !(15u64 << k);
-                img.filter_group(row, x0, a + k as i32, py, lanes);
+            // One 64-bit word of edge bits at a time (a tile row is wider).
+            let mut word = a;
+            while word < b {
+                let end = (word + EDGE_WORD as i32).min(b);
+                let mut edges = img.find_edges(word, end, py);
+                while edges != 0 {
+                    let k = edges.trailing_zeros() & !3;
+                    let lanes = (edges >> k) as u32 & 15;
+                    edges &= !(15u64 << k);
+                    img.filter_group(row, x0, word + k as i32, py, lanes);
+                }
+                word = end;
             }
         }
         Ok(())
@@ -175,7 +181,10 @@ struct Image<'a> {
 }
 
 /// The widest tile row FXAA scans at once.
-const TILE_W: usize = crate::graph::TILE as usize;
+const TILE_W: usize = crate::graph::MAX_TILE as usize;
+
+/// Pixels whose edge bits [`Image::find_edges`] gives at once (a `u64`).
+const EDGE_WORD: usize = 64;
 
 /// The span (first, last pixel) of a row with no pixel in it.
 const NO_SPAN: (i32, i32) = (i32::MAX, i32::MIN);
@@ -306,7 +315,7 @@ impl Image<'_> {
         contrast(m, n, s, e, wl).0
     }
 
-    /// Bit k set when pixel `a + k` of row `y` (`a..b`, at most 64 pixels,
+    /// Bit k set when pixel `a + k` of row `y` (`a..b`, at most [`EDGE_WORD`] pixels,
     /// all with four neighbours in the frame) has the luma contrast that calls
     /// for filtering. Four pixels a step in lanes (explicit v128 in the
     /// plugin): the per-pixel early-out took FXAA on the default bunny from
@@ -314,7 +323,7 @@ impl Image<'_> {
     /// pixel by pixel into the mask) to 5.2 M.
     #[inline]
     fn find_edges(&self, a: i32, b: i32, y: i32) -> u64 {
-        let n = ((b - a).max(0) as usize).min(TILE_W);
+        let n = ((b - a).max(0) as usize).min(EDGE_WORD);
         let w = self.w as usize;
         let c = (y * self.w + a) as usize;
         let l = self.luma;

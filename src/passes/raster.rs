@@ -18,7 +18,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec4};
 
 use crate::geometry::Mesh;
-use crate::graph::{Format, FrameSize, Graph, PlaneId, Scope, TILE};
+use crate::graph::{Format, FrameSize, Graph, PlaneId, Scope};
 
 /// No triangle covers the sample.
 pub const NONE: u32 = u32::MAX;
@@ -257,7 +257,7 @@ impl Setup {
             sh,
             params,
             layers: &layers,
-            tile: (TILE * frame.factor) as i64 * ONE,
+            tile: (frame.tile_edge() * frame.factor) as i64 * ONE,
             tiles: (tx, ty),
             pad: (layers.bin_margin.max(0.0) * ONE as f32).ceil() as i64,
         };

@@ -108,7 +108,7 @@ struct Rows<'a> {
     empty_luma: [f32; TILE_W],
 }
 
-const TILE_W: usize = crate::graph::TILE as usize;
+const TILE_W: usize = crate::graph::MAX_TILE as usize;
 
 impl<'a> Rows<'a> {
     fn of(ctx: &'a mut PassCtx, empty: ([u8; 4], f32)) -> Rows<'a> {

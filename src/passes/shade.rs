@@ -420,13 +420,16 @@ impl TriangleData {
 /// by id). 512: a 64 × 64 tile of the bunny at 500² meets about 150
 /// sub-triangles, and with 64 slots their collisions refetched about 6,600
 /// times in the render against 3,700 (`shade` 20.2 → 18.3 M fuel then).
-const LANE_CACHE: usize = 512;
+/// 1024 since a tile is 128 × 128 at one sample per pixel (four times the
+/// sub-triangles): bunny render of a cached model 500² 12.34 → 12.25 M
+/// wasm fuel, 2000² 96.01 → 95.92 M, aa 4 77.24 → 77.03 M (2048: 12.24 M).
+const LANE_CACHE: usize = 1024;
 
 thread_local! {
     /// The data of the lane cache's slots, kept from tile to tile (and
     /// render to render) on each thread: a tile resets only the slots'
     /// ids, and reads a slot's data only after writing it. Allocated and
-    /// cleared per tile, its 82 KB cost the bunny's render of a cached
+    /// cleared per tile, its 82 KB (at 512 slots) cost the bunny's render of a cached
     /// model 14.58 → 14.50 M wasm fuel at 500², 117.81 → 117.00 M at
     /// 2000² (memory.fill), and a memset per tile natively. Lent to the
     /// loop as an array: borrowed inside the tile loop, it came out at
