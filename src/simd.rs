@@ -345,6 +345,12 @@ mod imp {
         [f(a[0]), f(a[1]), f(a[2]), f(a[3])]
     }
 
+    /// `[f(0), …, f(3)]` (std's `array::map` can stay a call: see [`each3`]).
+    #[inline(always)]
+    fn each<U>(f: impl Fn(usize) -> U) -> [U; 4] {
+        [f(0), f(1), f(2), f(3)]
+    }
+
     #[inline(always)]
     fn zip<T: Copy, U>(a: [T; 4], b: [T; 4], f: impl Fn(T, T) -> U) -> [U; 4] {
         [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
@@ -545,7 +551,7 @@ mod imp {
         }
         #[inline(always)]
         pub fn select(self, a: U4, b: U4) -> U4 {
-            U4([0, 1, 2, 3].map(|k| (a.0[k] & self.0[k]) | (b.0[k] & !self.0[k])))
+            U4(each(|k| (a.0[k] & self.0[k]) | (b.0[k] & !self.0[k])))
         }
         #[inline(always)]
         pub fn select_f(self, a: F4, b: F4) -> F4 {
@@ -569,7 +575,7 @@ mod imp {
         }
         #[inline(always)]
         pub fn transpose(m: [U4; 4]) -> [U4; 4] {
-            [0, 1, 2, 3].map(|c| U4([0, 1, 2, 3].map(|r| m[r].0[c])))
+            each(|c| U4(each(|r| m[r].0[c])))
         }
         #[inline(always)]
         pub fn deinterleave(a: U4, b: U4) -> [U4; 2] {
@@ -634,6 +640,15 @@ pub fn dot(a: [F4; 3], b: [F4; 3]) -> F4 {
 pub fn unit(v: [F4; 3]) -> [F4; 3] {
     let inv = dot(v, v).rsqrt_or_zero();
     [v[0].mul(inv), v[1].mul(inv), v[2].mul(inv)]
+}
+
+/// `[f(0), f(1), f(2)]`: the three components of a lane vector. std's
+/// `array::map` is a call natively where the closure is large (the
+/// lighting's sums, two a chunk: 3.99 M of the default bunny's 49.3 M
+/// native instructions went to it, with `U4::select`'s).
+#[inline(always)]
+pub fn each3<T>(f: impl Fn(usize) -> T) -> [T; 3] {
+    [f(0), f(1), f(2)]
 }
 
 /// A vector in every lane.

@@ -873,10 +873,10 @@ fn shade_lanes_run<
         };
         let p = match (POINTS, PERSPECTIVE) {
             (false, _) => q,
-            (true, true) => [0, 1, 2].map(|a| ctx.eye[a].sub(q[a].mul(inv_w))),
-            (true, false) => [0, 1, 2].map(|a| q[a].mul(inv_w)),
+            (true, true) => simd::each3(|a| ctx.eye[a].sub(q[a].mul(inv_w))),
+            (true, false) => simd::each3(|a| q[a].mul(inv_w)),
         };
-        let base = COLORS.then(|| [0, 1, 2].map(|a| line(QC + a, k).mul(inv_w)));
+        let base = COLORS.then(|| simd::each3(|a| line(QC + a, k).mul(inv_w)));
         let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v);
         if at + 4 < hi {
             // A whole chunk with more of the run after it: no mask. (The

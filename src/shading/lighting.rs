@@ -568,7 +568,7 @@ impl LaneLights {
             None => simd::splat3(self.ambient),
             Some(up) => {
                 let nu = simd::dot(n, simd::splat3(self.up));
-                [0, 1, 2].map(|k| F4::splat(self.ambient[k]).add(F4::splat(up[k]).mul(nu)))
+                simd::each3(|k| F4::splat(self.ambient[k]).add(F4::splat(up[k]).mul(nu)))
             }
         };
         let rim = if self.fresnel.0 > 0.0 {
@@ -584,12 +584,12 @@ impl LaneLights {
         } else {
             zero
         };
-        match base {
-            Some(base) => {
-                [0, 1, 2].map(|k| base[k].mul(amb[k].add(diffuse[k])).add(spec[k]).add(rim))
-            }
-            None => [0, 1, 2].map(|k| amb[k].add(diffuse[k]).add(spec[k]).add(rim)),
-        }
+        let lit = simd::each3(|k| amb[k].add(diffuse[k]));
+        let lit = match base {
+            Some(base) => simd::each3(|k| base[k].mul(lit[k])),
+            None => lit,
+        };
+        simd::each3(|k| lit[k].add(spec[k]).add(rim))
     }
 }
 
