@@ -32,7 +32,7 @@ fi
 CARGO_TARGET_DIR=target/fuelprof/build cargo build -q --release --manifest-path bench/fuelprof/Cargo.toml 2>&1 | grep -E "^error" -A8 || true
 
 cargo build -q --profile wasm --target wasm32-unknown-unknown --no-default-features --features typst-plugin
-wasm-opt -g --flatten --rereloop -O4 --one-caller-inline-max-function-size=5000 \
+wasm-opt -g --flatten --rereloop -O4 --one-caller-inline-max-function-size=5000 -O4 \
   --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
   --enable-nontrapping-float-to-int --enable-multivalue --enable-reference-types \
   --enable-simd target/wasm32-unknown-unknown/wasm/maquette.wasm -o target/fuelprof/maquette-named.wasm

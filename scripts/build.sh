@@ -51,7 +51,10 @@ if command -v "$wasm_opt" >/dev/null 2>&1; then
   # render of a cached model 12.92 → 12.57 M fuel, first call 22.57 →
   # 21.40 M, 2000² 105.27 → 104.98 M (-O4 before them too: 13.40 M;
   # --converge: 12.91 M at twice the build time).
-  "$wasm_opt" --flatten --rereloop -O4 --one-caller-inline-max-function-size=5000 \
+  # A second -O4 after them: 500² 12.240 → 12.216 M, first call 21.07 →
+  # 21.03 M, 2000² 95.85 → 95.43 M, aa 4 76.97 → 76.44 M (a third: 12.250 M;
+  # --flatten --rereloop again before it: 12.93 M).
+  "$wasm_opt" --flatten --rereloop -O4 --one-caller-inline-max-function-size=5000 -O4 \
     --enable-bulk-memory --enable-sign-ext --enable-mutable-globals \
     --enable-nontrapping-float-to-int --enable-multivalue --enable-reference-types \
     --enable-simd "$wasm" -o typst/maquette.wasm
