@@ -69,16 +69,6 @@ mod imp {
         pub fn sqrt(self) -> F4 {
             F4(f32x4_sqrt(self.0))
         }
-        /// The four values at `s[i..i + 4]` (zero if they are not there).
-        #[inline(always)]
-        pub fn at(s: &[f32], i: usize) -> F4 {
-            let a: &[f32; 4] = s[i..i + 4].try_into().unwrap_or(&[0.0; 4]);
-            // SAFETY: `a` is 16 readable bytes; v128.load has no alignment
-            // requirement (align=1). One load for four lanes instead of four
-            // loads and three lane inserts.
-            #[allow(unsafe_code)]
-            F4(unsafe { v128_load(a.as_ptr() as *const v128) })
-        }
         /// `c[k]` into `planes[k][i..i + 4]`, the one bound of the three
         /// checked once (nothing written if a plane is too short), with no
         /// panic path: the shade pass's chunks (see `shade_lanes_run`).
@@ -92,22 +82,6 @@ mod imp {
                     #[allow(unsafe_code)]
                     unsafe {
                         v128_store(plane.as_mut_ptr().add(i) as *mut v128, c.0)
-                    }
-                }
-            }
-        }
-        /// [`store3`](Self::store3) of the lanes where `m` is set (the
-        /// others keep what is there).
-        #[inline(always)]
-        pub fn store3_where(c: [F4; 3], m: U4, planes: [&mut [f32]; 3], i: usize) {
-            let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
-            if i < n && n - i >= 4 {
-                for (c, plane) in c.into_iter().zip(planes) {
-                    // SAFETY: as in `store3`; v128 loads need no alignment either.
-                    #[allow(unsafe_code)]
-                    unsafe {
-                        let p = plane.as_mut_ptr().add(i) as *mut v128;
-                        v128_store(p, v128_bitselect(c.0, v128_load(p), m.0))
                     }
                 }
             }
@@ -403,28 +377,11 @@ mod imp {
             F4(map(self.0, f32::sqrt))
         }
         #[inline(always)]
-        pub fn at(s: &[f32], i: usize) -> F4 {
-            F4(s[i..i + 4].try_into().unwrap_or([0.0; 4]))
-        }
-        #[inline(always)]
         pub fn store3(c: [F4; 3], planes: [&mut [f32]; 3], i: usize) {
             let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
             if i < n && n - i >= 4 {
                 for (c, plane) in c.into_iter().zip(planes) {
                     plane[i..i + 4].copy_from_slice(&c.0);
-                }
-            }
-        }
-        #[inline(always)]
-        pub fn store3_where(c: [F4; 3], m: U4, planes: [&mut [f32]; 3], i: usize) {
-            let n = planes[0].len().min(planes[1].len()).min(planes[2].len());
-            if i < n && n - i >= 4 {
-                for (c, plane) in c.into_iter().zip(planes) {
-                    for (k, o) in plane[i..i + 4].iter_mut().enumerate() {
-                        if m.0[k] != 0 {
-                            *o = c.0[k];
-                        }
-                    }
                 }
             }
         }
@@ -585,14 +542,6 @@ mod imp {
     }
 }
 
-impl U4 {
-    /// The first `n` lanes (all four from 4 on).
-    #[inline(always)]
-    pub fn first(n: usize) -> U4 {
-        F4::new(0.0, 1.0, 2.0, 3.0).lt(F4::splat(n as f32))
-    }
-}
-
 impl F4 {
     /// Lane `l` (0–3, a constant where it is used) in all four lanes:
     /// one shuffle.
@@ -729,27 +678,16 @@ mod tests {
         let none = U4::new(u32::MAX, 0, u32::MAX, 5).eq(U4::splat(u32::MAX));
         assert_eq!(none.not().bitmask(), 0b1010);
         let (mut x, mut y, mut z) = ([0.0f32; 6], [0.0f32; 6], [0.0f32; 7]);
-        let m = U4::from_bools([true, false, true, true]);
-        F4::store3_where([a, b, a], m, [&mut x, &mut y, &mut z], 1);
-        assert_eq!(x, [0.0, 1.0, 0.0, 0.0, 9.0, 0.0]);
-        assert_eq!(y, [0.0, 3.0, 0.0, -1.0, 2.0, 0.0]);
-        assert_eq!(z[..6], x);
-        let mut t = [1.0f32; 6];
         let five = F4::new(5.0, 6.0, 7.0, 8.0);
-        F4::store3_where([five; 3], U4::first(2), [&mut t, &mut x, &mut y], 2);
-        assert_eq!(t, [1.0, 1.0, 5.0, 6.0, 1.0, 1.0]);
-        assert_eq!(F4::at(&t, 1).lanes(), [1.0, 5.0, 6.0, 1.0]);
-        F4::store3([five; 3], [&mut x, &mut y, &mut z], 1);
+        F4::store3([five, a, b], [&mut x, &mut y, &mut z], 1);
         assert_eq!(x, [0.0, 5.0, 6.0, 7.0, 8.0, 0.0]);
-        assert_eq!((&y[1..5], &z[1..5]), (&five.lanes()[..], &five.lanes()[..]));
+        assert_eq!(y, [0.0, 1.0, -2.0, 0.0, 9.0, 0.0]);
+        assert_eq!(z, [0.0, 3.0, 0.5, -1.0, 2.0, 0.0, 0.0]);
         // Past the shortest plane's end: nothing is written anywhere.
         let before = (x, y, z);
         F4::store3([b; 3], [&mut x, &mut y, &mut z], 3);
-        F4::store3_where([b; 3], U4::first(4), [&mut x, &mut y, &mut z], 3);
         F4::store3([b; 3], [&mut x, &mut y, &mut z], usize::MAX - 1);
         assert_eq!((x, y, z), before);
-        assert_eq!(U4::first(0).bitmask(), 0);
-        assert_eq!(U4::first(9).bitmask(), 0b1111);
         let u = unit([F4::splat(3.0), F4::splat(0.0), F4::new(4.0, 0.0, 4.0, 4.0)]);
         assert_eq!(u[0].lanes(), [0.6, 1.0, 0.6, 0.6]);
         assert_eq!(u[2].lanes(), [0.8, 0.0, 0.8, 0.8]);

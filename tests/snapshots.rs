@@ -235,10 +235,19 @@ fn config(options: &serde_json::Value) -> Config {
     Config::from_value(&o).unwrap_or_else(|e| panic!("{options}: {e}"))
 }
 
+/// Tile planes that hold a value only where `raster.tri` covers a sample:
+/// elsewhere they keep whatever the tile's scratch held (undefined, and it
+/// moves with the tile size and the order of stores), so their digests
+/// leave those samples out, counted as empty.
+const COVERED_ONLY: [&str; 4] = ["raster.depth", "shade.color", "tonemap.color", "stroke.color"];
+
 /// FNV-1a over the plane's quantised samples (f32 to 1/1024, so digests
-/// read as values, not bit patterns).
-fn digest(view: &PlaneView) -> String {
+/// read as values, not bit patterns); `covered`, `raster.tri`'s samples,
+/// masks the [`COVERED_ONLY`] planes.
+fn digest(view: &PlaneView, covered: Option<&[u32]>) -> String {
     let mut out = format!("{} {}x{}", view.desc.name, view.width, view.height);
+    let mask = covered.filter(|_| COVERED_ONLY.contains(&view.desc.name.as_str()));
+    let skip = |i: usize| mask.is_some_and(|ids| ids.get(i) == Some(&u32::MAX));
     for (c, buf) in view.channels.iter().enumerate() {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut eat = |x: u64| {
@@ -259,7 +268,11 @@ fn digest(view: &PlaneView) -> String {
             }
         };
         match buf {
-            Buffer::F32(v) => v.iter().for_each(|&x| {
+            Buffer::F32(v) => v.iter().enumerate().for_each(|(i, &x)| {
+                if skip(i) {
+                    stat(f64::NAN);
+                    return;
+                }
                 stat(x as f64);
                 eat(if x.is_finite() {
                     (x as f64 * 1024.0).round() as i64 as u64
@@ -336,8 +349,14 @@ fn plans_and_plane_digests_of_the_reference_configs() {
             .expect("plan");
         insta::assert_snapshot!(format!("plan_{name}"), plan.to_string());
         let mut digests = Vec::new();
-        let out = render_observed(mesh, &config, &mut |v: &PlaneView| digests.push(digest(v)))
-            .expect("render");
+        let mut covered: Option<Vec<u32>> = None;
+        let out = render_observed(mesh, &config, &mut |v: &PlaneView| {
+            digests.push(digest(v, covered.as_deref()));
+            if let ("raster.tri", [Buffer::U32(ids)]) = (v.desc.name.as_str(), v.channels) {
+                covered = Some(ids.clone());
+            }
+        })
+        .expect("render");
         insta::assert_snapshot!(format!("planes_{name}"), digests.join("\n"));
         review(name, &out.into_image().expect("raster"));
     }

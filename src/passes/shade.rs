@@ -3,7 +3,9 @@
 //! Reads `raster.tri`. Writes `shade.color` (tile, f32 ×3: r, g, b in the
 //! lighting space — linear when `gamma_correction` is on) for the covered
 //! samples only; coverage is `raster.tri` itself, so uncovered samples and
-//! tiles with no geometry cost nothing.
+//! tiles with no geometry cost nothing. What an uncovered sample holds is
+//! undefined (a tile's scratch is not cleared, and a run's last chunk may
+//! store over the background after it): every reader masks by `raster.tri`.
 //! Never culled in a PNG render. Normals are interpolated per sample from
 //! the corner normals (smooth) or taken per face (flat); nothing is stored
 //! per sample but the triangle id, so flat shading allocates no normal plane.
@@ -795,11 +797,11 @@ fn shade_lanes_tile<
         let mut x = 0;
         while x < tw {
             let id = ids[row + x];
-            let end = run_end(&ids[row..row + tw], x);
             if id == NONE {
-                x = end;
+                x = background_end(&ids[row..row + tw], x);
                 continue;
             }
+            let end = run_end(&ids[row..row + tw], x);
             let slot = id as usize % LANE_CACHE;
             if cached[slot] != id {
                 cached[slot] = id;
@@ -895,12 +897,16 @@ fn shade_lanes_run<
             k = k.add(F4::splat(4.0));
             continue;
         }
-        // The run's last chunk, 1 to 4 samples.
-        let left = hi - at;
+        // The run's last chunk, 1 to 4 samples, stored whole within the
+        // row: the lanes past the run are samples of the row's later runs,
+        // which store over them, or uncovered ones, which hold anything
+        // (see the module's doc). Under a mask, as before: bunny render of a
+        // cached model 500² 12.187 → 12.012 M wasm fuel, 2000² 95.36 →
+        // 94.53 M.
         if at + 4 <= reach {
-            F4::store3_where(c, U4::first(left), [&mut *r, &mut *g, &mut *b], at);
+            F4::store3(c, [&mut *r, &mut *g, &mut *b], at);
         } else {
-            store_first(c, &mut *r, &mut *g, &mut *b, at, left);
+            store_first(c, &mut *r, &mut *g, &mut *b, at, hi - at);
         }
         break;
     }
@@ -921,6 +927,25 @@ fn store_first(c: [F4; 3], r: &mut [f32], g: &mut [f32], b: &mut [f32], at: usiz
             *o = *v;
         }
     }
+}
+
+/// Where the run of background samples (`NONE`) starting at `x` ends, in
+/// one row of the id plane: sixteen ids a test (their AND is all ones only
+/// if all are `NONE`), then [`run_end`]'s four. The long runs are the
+/// background inside tiles the model touches (four ids a test in
+/// `run_end` before: bunny render of a cached model 500² 12.216 → 12.187 M
+/// wasm fuel, 2000² 95.43 → 95.36 M).
+#[inline(always)]
+fn background_end(row: &[u32], x: usize) -> usize {
+    let mut end = x + 1;
+    while let Some(ids16) = row.get(end..end + 16) {
+        let q = |j: usize| <&[u32; 4]>::try_from(&ids16[j..j + 4]).map(U4::load);
+        match (q(0), q(4), q(8), q(12)) {
+            (Ok(a), Ok(b), Ok(c), Ok(d)) if !a.and(b).and(c).and(d).not().any() => end += 16,
+            _ => break,
+        }
+    }
+    run_end(row, end - 1)
 }
 
 /// Where the run of samples starting at `x` that show the same
@@ -1066,15 +1091,12 @@ mod tests {
             let many = Many::<BLINN_PHONG, false>(&params);
             shade_run(&setup, &surface, &params, rect, &ids, out, &many);
         }
+        // Uncovered samples may hold anything (a run's last chunk stores
+        // whole): only the covered ones are compared.
         let mut worst = 0f32;
-        for s in 0..n {
+        for s in (0..n).filter(|&s| ids[s] != NONE) {
             for k in 0..3 {
-                if ids[s] == NONE {
-                    // Uncovered samples keep what was there.
-                    assert_eq!(a[k][s], -1.0, "sample {s} was written");
-                } else {
-                    worst = worst.max((a[k][s] - b[k][s]).abs());
-                }
+                worst = worst.max((a[k][s] - b[k][s]).abs());
             }
         }
         worst
