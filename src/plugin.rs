@@ -7,11 +7,14 @@
 //! 4. how the document passed the model: `bytes` or `str` (a model read
 //!    without `encoding: none`), so a parse error can say what to change.
 //!
-//! `render` answers with a tagged buffer the wrapper turns into an `image`:
-//! - `RGBA`, width (u32 LE), height (u32 LE), then width·height·4 bytes of
-//!   RGBA8, rows top to bottom, not premultiplied (Typst's `rgba8` encoding;
-//!   no PNG encoding in the plugin, see DESIGN.md "Speed rules");
-//! - `SVG ` then the SVG document in UTF-8.
+//! `render` answers with a buffer the wrapper turns into an `image`, its
+//! last four bytes a tag saying what it is:
+//! - width·height·4 bytes of RGBA8, rows top to bottom, not premultiplied
+//!   (Typst's `rgba8` encoding; no PNG encoding in the plugin, see
+//!   DESIGN.md "Speed rules"), then width and height (u32 LE) and `RGBA`;
+//! - the SVG document in UTF-8, then `SVG `.
+//!
+//! (`Output::into_answer` lays it out, `render::read_answer` reads it back.)
 //!
 //! `info` answers with the info dictionary as a JSON object.
 //!
@@ -37,18 +40,13 @@ use crate::{ModelFormat, Output};
 #[cfg(target_arch = "wasm32")]
 wasm_minimal_protocol::initiate_protocol!();
 
-/// Tag of a raster answer: followed by width, height (u32 LE) and RGBA8 pixels.
-const TAG_RGBA: &[u8; 4] = b"RGBA";
-/// Tag of a vector answer: followed by the SVG text.
-const TAG_SVG: &[u8; 4] = b"SVG ";
-
 /// Render the model with the options; see the module doc for the answer's layout.
 #[cfg_attr(target_arch = "wasm32", wasm_minimal_protocol::wasm_func)]
 fn render(format: &[u8], model: &[u8], config: &[u8], source: &[u8]) -> Result<Vec<u8>, String> {
     let request = Request::parse(format, config, source)?;
     // As `render_model`: the options first, then the model.
     let config = Config::from_json(request.config).map_err(|err| err.to_string())?;
-    with_mesh(&request, model, |mesh| crate::render(mesh, &config)).map(encode)
+    with_mesh(&request, model, |mesh| crate::render(mesh, &config)).map(Output::into_answer)
 }
 
 /// The info dictionary of the model (with the options' resolved camera) as JSON.
@@ -238,26 +236,6 @@ impl<'a> Request<'a> {
             )
         } else {
             err.to_string()
-        }
-    }
-}
-
-/// Lay the render out as the tagged buffer the wrapper decodes.
-fn encode(output: Output) -> Vec<u8> {
-    match output {
-        Output::Raster(image) => {
-            let mut out = Vec::with_capacity(12 + image.rgba.len());
-            out.extend_from_slice(TAG_RGBA);
-            out.extend_from_slice(&image.width.to_le_bytes());
-            out.extend_from_slice(&image.height.to_le_bytes());
-            out.extend_from_slice(&image.rgba);
-            out
-        }
-        Output::Svg(svg) => {
-            let mut out = Vec::with_capacity(4 + svg.len());
-            out.extend_from_slice(TAG_SVG);
-            out.extend_from_slice(svg.as_bytes());
-            out
         }
     }
 }

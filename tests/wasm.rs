@@ -54,27 +54,25 @@ fn wasm_render(plugin: &mut WasmPlugin, format: &str, model: &[u8], config: &str
         .expect("render is callable")
 }
 
-/// Split the plugin's raster answer into (width, height, pixels).
+/// Split the plugin's raster answer into (width, height, pixels), as
+/// `typst/maquette.typ` reads it: the pixels, width, height (u32 LE), `RGBA`.
 fn decode_raster(answer: &[u8]) -> (u32, u32, &[u8]) {
-    assert!(
-        answer.len() >= 12,
-        "answer of {} bytes is shorter than its header",
-        answer.len()
-    );
+    let n = answer.len();
+    assert!(n >= 12, "answer of {n} bytes is shorter than its trailer");
     assert_eq!(
-        &answer[..4],
+        &answer[n - 4..],
         b"RGBA",
-        "a raster answer starts with the RGBA tag"
+        "a raster answer ends with the RGBA tag"
     );
     let u32_at = |at: usize| {
         u32::from_le_bytes([answer[at], answer[at + 1], answer[at + 2], answer[at + 3]])
     };
-    let (w, h) = (u32_at(4), u32_at(8));
-    let pixels = &answer[12..];
+    let (w, h) = (u32_at(n - 12), u32_at(n - 8));
+    let pixels = &answer[..n - 12];
     assert_eq!(
         pixels.len(),
         w as usize * h as usize * 4,
-        "{w}×{h} RGBA8 pixels follow the header"
+        "{w}×{h} RGBA8 pixels before the trailer"
     );
     (w, h, pixels)
 }

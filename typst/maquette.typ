@@ -101,12 +101,15 @@
 #let _render(format, fname, data, args) = {
   let (options, display) = _split-size(_options(fname, args))
   let out = _call(_plugin.render, fname, format, data, options)
-  let tag = str(out.slice(0, 4))
-  if tag == "RGBA" {
-    let (w, h) = (_u32(out, 4), _u32(out, 8))
-    image(out.slice(12), format: (encoding: "rgba8", width: w, height: h), ..display)
-  } else if tag == "SVG " {
-    image(out.slice(4), format: "svg", ..display)
+  // The answer ends with its tag (see src/plugin.rs): the pixels, width,
+  // height and "RGBA", or the SVG text and "SVG ".
+  let n = out.len()
+  let tag = if n >= 4 { out.slice(n - 4) } else { bytes(()) }
+  if tag == bytes("RGBA") and n >= 12 {
+    let (w, h) = (_u32(out, n - 12), _u32(out, n - 8))
+    image(out.slice(0, n - 12), format: (encoding: "rgba8", width: w, height: h), ..display)
+  } else if tag == bytes("SVG ") {
+    image(out.slice(0, n - 4), format: "svg", ..display)
   } else {
     panic("maquette: the plugin answered in an unknown layout; maquette.wasm and maquette.typ are from different versions")
   }

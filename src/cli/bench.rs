@@ -15,6 +15,7 @@ use serde_json::{json, Map, Value};
 
 use maquette::config::Config;
 use maquette::geometry::Mesh;
+use maquette::render::{read_answer, Answer};
 use maquette::wasm_runner::WasmPlugin;
 use maquette::{Error, ModelFormat, Output, Result};
 
@@ -262,13 +263,9 @@ pub(super) fn time_ms<T>(runs: usize, mut f: impl FnMut() -> Result<T>) -> Resul
     Ok((median(times), last))
 }
 
-/// The render as compared with the plugin's: the pixels, or the SVG
-/// answer as the plugin tags it.
+/// The render as compared with the plugin's: laid out as its answer.
 fn pixels(output: Output) -> Result<Vec<u8>> {
-    match output {
-        Output::Raster(image) => Ok(image.rgba),
-        Output::Svg(svg) => Ok([b"SVG ".as_slice(), svg.as_bytes()].concat()),
-    }
+    Ok(output.into_answer())
 }
 
 fn measure_native(
@@ -314,18 +311,16 @@ fn measure_wasm(
         first_ms.push(fresh.call("render", &args)?.wall.as_secs_f64() * 1e3);
     }
     let answer = first.into_result()?;
-    let differing = if answer.starts_with(b"SVG ") {
-        // An SVG answer: the same document or not.
-        (answer[..] != *native) as usize
-    } else {
-        // The answer is "RGBA", width, height (u32 LE), then the pixels.
-        let pixels = answer.get(12..).unwrap_or_default();
-        pixels
-            .chunks(4)
-            .zip(native.chunks(4))
-            .filter(|(a, b)| a != b)
-            .count()
-            + pixels.len().abs_diff(native.len()) / 4
+    let differing = match (read_answer(&answer), read_answer(native)) {
+        (Some(Answer::Raster { rgba, .. }), Some(Answer::Raster { rgba: want, .. })) => {
+            rgba.chunks(4)
+                .zip(want.chunks(4))
+                .filter(|(a, b)| a != b)
+                .count()
+                + rgba.len().abs_diff(want.len()) / 4
+        }
+        // An SVG answer (or a malformed one): the same bytes or not.
+        _ => (answer[..] != *native) as usize,
     };
 
     let mut warm_fuel = 0;
@@ -459,7 +454,10 @@ pub fn run(args: &BenchArgs) -> Result<String> {
             one_thread_ms: one_ms,
             all_threads_ms: all_ms,
             threads_agree: agree,
-            svg_bytes: native_px.starts_with(b"SVG ").then(|| native_px.len() - 4),
+            svg_bytes: match read_answer(&native_px) {
+                Some(Answer::Svg(svg)) => Some(svg.len()),
+                _ => None,
+            },
             wasm: wasm_row,
         });
     }
