@@ -239,7 +239,12 @@ fn config(options: &serde_json::Value) -> Config {
 /// elsewhere they keep whatever the tile's scratch held (undefined, and it
 /// moves with the tile size and the order of stores), so their digests
 /// leave those samples out, counted as empty.
-const COVERED_ONLY: [&str; 4] = ["raster.depth", "shade.color", "tonemap.color", "stroke.color"];
+const COVERED_ONLY: [&str; 4] = [
+    "raster.depth",
+    "shade.color",
+    "tonemap.color",
+    "stroke.color",
+];
 
 /// FNV-1a over the plane's quantised samples (f32 to 1/1024, so digests
 /// read as values, not bit patterns); `covered`, `raster.tri`'s samples,

@@ -78,17 +78,20 @@ impl Plan {
             let mut captures = self.capture_buffers(s, observer.is_some());
             let error: Mutex<Option<Error>> = Mutex::new(None);
 
+            let new_scratch = || -> Vec<Buffer> {
+                scratch_formats
+                    .iter()
+                    .map(|f| {
+                        let mut buf = Buffer::default();
+                        buf.ensure(*f, (frame.tile_edge() * frame.factor).pow(2) as usize);
+                        buf
+                    })
+                    .collect()
+            };
             let run_band =
-                |(b, mut chans): (usize, Vec<ChanMut>),
+                |scratch: &mut Vec<Buffer>,
+                 (b, mut chans): (usize, Vec<ChanMut>),
                  captures: Option<&mut Vec<(PlaneId, Vec<Buffer>)>>| {
-                    let mut scratch: Vec<Buffer> = scratch_formats
-                        .iter()
-                        .map(|f| {
-                            let mut buf = Buffer::default();
-                            buf.ensure(*f, (frame.tile_edge() * frame.factor).pow(2) as usize);
-                            buf
-                        })
-                        .collect();
                     let mut captures = captures;
                     for tx in 0..frame.tiles_x() {
                         let tile = frame.tile(tx, b as u32);
@@ -100,7 +103,7 @@ impl Plan {
                                 pool_ref,
                                 &slots,
                                 &mut chans,
-                                &mut scratch,
+                                scratch,
                                 captures.as_deref_mut(),
                             ) {
                                 let mut slot = error.lock().unwrap_or_else(|p| p.into_inner());
@@ -111,10 +114,15 @@ impl Plan {
                     }
                 };
             match captures.as_mut() {
-                Some(caps) => bands
-                    .into_iter()
-                    .for_each(|band| run_band(band, Some(caps))),
-                None => tiles::for_each(bands, |band| run_band(band, None)),
+                Some(caps) => {
+                    let mut scratch = new_scratch();
+                    for band in bands {
+                        run_band(&mut scratch, band, Some(caps));
+                    }
+                }
+                None => tiles::for_each_init(bands, new_scratch, |scratch, band| {
+                    run_band(scratch, band, None)
+                }),
             }
             if let Some(e) = error.into_inner().unwrap_or_else(|p| p.into_inner()) {
                 return Err(e);

@@ -81,16 +81,26 @@ impl TileRect {
     }
 }
 
-/// Run `body` for every item, in parallel where the `parallel` feature is on.
-/// The order of side effects must not matter (each item owns its outputs).
-pub fn for_each<T: Send>(items: Vec<T>, body: impl Fn(T) + Send + Sync) {
+/// Run `body` for every item, in parallel where the `parallel` feature is on,
+/// with a state made by `init` and lent to each item in turn: once per
+/// rayon job natively, once in all in a loop (the tile scratch, made for
+/// every band before: bunny render of a cached model 500² 11.997 → 11.973 M
+/// wasm fuel, 2000² 94.28 → 94.17 M).
+/// The order of side effects must not matter (each item owns its outputs;
+/// what an item leaves in the state is the next one's to overwrite).
+pub fn for_each_init<T: Send, S>(
+    items: Vec<T>,
+    init: impl Fn() -> S + Send + Sync,
+    body: impl Fn(&mut S, T) + Send + Sync,
+) {
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        items.into_par_iter().for_each(body);
+        items.into_par_iter().for_each_init(init, body);
     }
     #[cfg(not(feature = "parallel"))]
     {
-        items.into_iter().for_each(body);
+        let mut state = init();
+        items.into_iter().for_each(|item| body(&mut state, item));
     }
 }
