@@ -22,6 +22,21 @@ use crate::graph::{Format, FrameSize, Graph, PlaneId, Scope};
 
 /// No triangle covers the sample.
 pub const NONE: u32 = u32::MAX;
+
+/// Whether the sixteen ids `ids[at..at + 16]` are all [`NONE`] (false if
+/// there are fewer): their AND is all ones only then, one test for sixteen.
+/// How shade and resolve skip the background inside tiles the model touches.
+#[inline(always)]
+pub fn sixteen_uncovered(ids: &[u32], at: usize) -> bool {
+    let Some(ids) = ids.get(at..at + 16) else {
+        return false;
+    };
+    let q = |j: usize| <&[u32; 4]>::try_from(&ids[j..j + 4]).map(crate::simd::U4::load);
+    match (q(0), q(4), q(8), q(12)) {
+        (Ok(a), Ok(b), Ok(c), Ok(d)) => !a.and(b).and(c).and(d).not().any(),
+        _ => false,
+    }
+}
 /// Set in a sub-triangle's `source` when the original triangle's wound
 /// normal faces away from the viewer (the shader flips it).
 pub const BACK_FACING: u32 = 1 << 31;

@@ -16,7 +16,7 @@
 use std::sync::Arc;
 
 use super::fxaa::luma;
-use super::raster::{Setup, NONE};
+use super::raster::{sixteen_uncovered, Setup, NONE};
 use crate::color::{quantize, srgb_encoder, SrgbEncoder};
 use crate::graph::{Format, Graph, PassCtx, PlaneId, Scope};
 use crate::simd::{F4, U4};
@@ -435,12 +435,8 @@ fn opaque_row(
         // 3.0 → 2.3 M fuel, 2000² 33.4 → 33.6 M (more of its rows are model).
         // A loop of its own, so the groups in the model do not pay for it
         // (bunny resolve 500² 2.010 → 1.772 M fuel, 2000² 29.70 → 25.39 M).
-        while let Some(ids16) = ids.get(k * 4..k * 4 + 16) {
-            let q = |j: usize| <&[u32; 4]>::try_from(&ids16[j..j + 4]).map(U4::load);
-            match (q(0), q(4), q(8), q(12)) {
-                (Ok(a), Ok(b), Ok(c), Ok(d)) if !a.and(b).and(c).and(d).not().any() => k += 4,
-                _ => break,
-            }
+        while sixteen_uncovered(ids, k * 4) {
+            k += 4;
         }
         // In the model, group by group until one it misses.
         while k < groups {

@@ -22,7 +22,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use super::raster::{Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
+use super::raster::{sixteen_uncovered, Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::lighting::{
     unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
@@ -902,7 +902,8 @@ fn shade_lanes_run<
         // which store over them, or uncovered ones, which hold anything
         // (see the module's doc). Under a mask, as before: bunny render of a
         // cached model 500² 12.187 → 12.012 M wasm fuel, 2000² 95.36 →
-        // 94.53 M.
+        // 94.53 M. (One store3 for both kinds of chunk, the row's-end test
+        // first: 12.106 M, wasmi charging the merged block to every chunk.)
         if at + 4 <= reach {
             F4::store3(c, [&mut *r, &mut *g, &mut *b], at);
         } else {
@@ -938,12 +939,8 @@ fn store_first(c: [F4; 3], r: &mut [f32], g: &mut [f32], b: &mut [f32], at: usiz
 #[inline(always)]
 fn background_end(row: &[u32], x: usize) -> usize {
     let mut end = x + 1;
-    while let Some(ids16) = row.get(end..end + 16) {
-        let q = |j: usize| <&[u32; 4]>::try_from(&ids16[j..j + 4]).map(U4::load);
-        match (q(0), q(4), q(8), q(12)) {
-            (Ok(a), Ok(b), Ok(c), Ok(d)) if !a.and(b).and(c).and(d).not().any() => end += 16,
-            _ => break,
-        }
+    while sixteen_uncovered(row, end) {
+        end += 16;
     }
     run_end(row, end - 1)
 }
