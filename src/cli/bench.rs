@@ -263,11 +263,6 @@ pub(super) fn time_ms<T>(runs: usize, mut f: impl FnMut() -> Result<T>) -> Resul
     Ok((median(times), last))
 }
 
-/// The render as compared with the plugin's: laid out as its answer.
-fn pixels(output: Output) -> Result<Vec<u8>> {
-    Ok(output.into_answer())
-}
-
 fn measure_native(
     case: &Case,
     mesh: &Mesh,
@@ -275,7 +270,8 @@ fn measure_native(
     runs: usize,
     pool: &rayon::ThreadPool,
 ) -> Result<(f64, f64, bool, Vec<u8>)> {
-    let render = || maquette::render(mesh, config).and_then(pixels);
+    // Laid out as the plugin's answer, to compare with it.
+    let render = || maquette::render(mesh, config).map(Output::into_answer);
     let (one_ms, one_px) = pool.install(|| time_ms(runs, render))?;
     let (all_ms, all_px) = time_ms(runs, render)?;
     let agree = one_px == all_px;
