@@ -701,6 +701,12 @@ struct LaneRun<'a> {
 /// pointer, so that wasmi translates only the one a render uses, saved
 /// 0.9 M of the first call's translation and cost as much in the render:
 /// apart, the chunk's code came out at 213 fuel against 187.)
+/// The default exponents have copies of their own for the colour path
+/// under one light and for two to four lights with a point among them, so
+/// a colour map or the reference's three lights skip the two per-chunk
+/// dispatches on the exponents: render of a cached model, curvature
+/// 17.05 → 15.67 M fuel, three lights 19.06 → 17.80 M; the default
+/// 11.972913 → 11.972953 M, its first call +92k (translating the copies).
 fn shade_lanes(
     setup: &Setup,
     surface: &Surface,
@@ -744,6 +750,8 @@ fn shade_lanes(
           true, false, false, true, true => true, true; false, false, false, true, true => true, true;
           true, false, false, true, false => true, false; false, false, false, true, false => true, false;
           true, false, false, false, _ => false, false; false, false, false, false, _ => false, false;
+          true, false, true, true, true => true, true; false, false, true, true, true => true, true;
+          true, true, false, false, true => false, true; false, true, false, false, true => false, true;
           true, false, true, _, _ => false, false; true, true, false, _, _ => false, false;
           true, true, true, _, _ => false, false; false, false, true, _, _ => false, false;
           false, true, false, _, _ => false, false; false, true, true, _, _ => false, false)
