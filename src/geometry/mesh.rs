@@ -1,6 +1,6 @@
 //! The mesh: structure-of-arrays vertex and face attributes, recentred in f64.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use glam::Vec3;
 
@@ -50,6 +50,50 @@ pub struct Mesh {
     pub(crate) inside_out: OnceLock<bool>,
     /// Mean curvature per vertex (`color_map: "curvature"`), likewise kept.
     pub(crate) curvature: OnceLock<Arc<Curvature>>,
+    /// The base colours of the last render that asked for colours (a
+    /// colour map, `highlight`, `materials` or the file's own), kept with
+    /// the options they depend on: renders of a cached model that differ
+    /// only in camera or light do not resolve them again (see
+    /// `shading::colors::resolve`).
+    pub(crate) base_colors: Memo<crate::shading::colors::ColorKey, crate::shading::colors::BaseColors>,
+}
+
+/// One value derived from a mesh under some options (the key), kept for
+/// the next call with the same key. Cloned with its content.
+#[derive(Debug)]
+pub struct Memo<K, V>(Mutex<Option<(K, Arc<V>)>>);
+
+impl<K, V> Default for Memo<K, V> {
+    fn default() -> Self {
+        Memo(Mutex::new(None))
+    }
+}
+
+impl<K: Clone, V> Clone for Memo<K, V> {
+    fn clone(&self) -> Self {
+        let kept = self.0.lock().ok().and_then(|kept| kept.clone());
+        Memo(Mutex::new(kept))
+    }
+}
+
+impl<K: PartialEq, V> Memo<K, V> {
+    /// The value kept for `key`, or `make`'s, which is then kept instead
+    /// (an error is returned and nothing kept).
+    pub fn get_or_try_make<E>(&self, key: K, make: impl FnOnce() -> Result<V, E>) -> Result<Arc<V>, E> {
+        let kept = |m: &Mutex<Option<(K, Arc<V>)>>| {
+            m.lock()
+                .ok()
+                .and_then(|kept| kept.as_ref().filter(|(k, _)| *k == key).map(|(_, v)| v.clone()))
+        };
+        if let Some(v) = kept(&self.0) {
+            return Ok(v);
+        }
+        let v = Arc::new(make()?);
+        if let Ok(mut slot) = self.0.lock() {
+            *slot = Some((key, v.clone()));
+        }
+        Ok(v)
+    }
 }
 
 /// Meshes are equal by their data; the derived-data cache does not count.
@@ -112,6 +156,20 @@ impl Mesh {
                 }))
             })
             .clone()
+    }
+
+    /// The mesh with none of its derived data computed yet (tests compare
+    /// what the caches give with what a fresh mesh computes).
+    #[cfg(test)]
+    pub(crate) fn clone_without_memos(&self) -> Mesh {
+        Mesh {
+            corner_normals: OnceLock::new(),
+            face_normals: OnceLock::new(),
+            inside_out: OnceLock::new(),
+            curvature: OnceLock::new(),
+            base_colors: Memo::default(),
+            ..self.clone()
+        }
     }
 
     /// Whether [`Mesh::corner_normals`] has been computed (it is cached on
@@ -296,6 +354,7 @@ impl MeshBuilder {
             face_normals: OnceLock::new(),
             inside_out: OnceLock::new(),
             curvature: OnceLock::new(),
+            base_colors: Memo::default(),
         }
     }
 }

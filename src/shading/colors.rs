@@ -14,6 +14,8 @@
 //! once, palettes through a table, so a map costs no `powf` per vertex
 //! (the bunny's 7.5 k of them were 1.1 Mfuel of a 5.5 Mfuel frame build in wasm).
 
+use std::sync::Arc;
+
 use super::lighting::ColorSpace;
 
 use crate::config::suggest::did_you_mean;
@@ -65,8 +67,58 @@ enum Source {
     Face([f32; 3]),
 }
 
-/// Resolve the base colours of `mesh` for `config`, in `space`.
-pub fn resolve(mesh: &Mesh, config: &Config, space: ColorSpace) -> Result<BaseColors> {
+/// What [`resolve`] reads of a config: two renders of a model that agree
+/// on it have the same base colours.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorKey {
+    space: ColorSpace,
+    color: Rgb,
+    color_map: ColorMap,
+    color_map_palette: Vec<Rgb>,
+    scalar_function: String,
+    vertex_smoothing: u32,
+    overhang_angle: f64,
+    up: [f64; 3],
+    highlight: Vec<(String, Option<Rgb>)>,
+    materials: Vec<(String, Rgb)>,
+}
+
+impl ColorKey {
+    fn of(config: &Config, space: ColorSpace) -> ColorKey {
+        ColorKey {
+            space,
+            color: config.color,
+            color_map: config.color_map,
+            color_map_palette: config.color_map_palette.clone(),
+            scalar_function: config.scalar_function.clone(),
+            vertex_smoothing: config.vertex_smoothing,
+            overhang_angle: config.overhang_angle,
+            up: config.up,
+            highlight: config.highlight.iter().map(|(n, s)| (n.clone(), s.color)).collect(),
+            materials: config.materials.clone(),
+        }
+    }
+}
+
+/// Resolve the base colours of `mesh` for `config`, in `space`: none when
+/// neither the file nor the config gives any; else those of the mesh's
+/// last such render if it had the same [`ColorKey`] (`Mesh::base_colors`).
+/// A document renders a model from several views, or in several lights,
+/// with the same colours: the bunny's curvature map, render of a cached
+/// model, 15.37 → 15.0 M wasm fuel; `overhang` 13.73 → 12.8 M.
+pub fn resolve(mesh: &Mesh, config: &Config, space: ColorSpace) -> Result<Arc<BaseColors>> {
+    let asked = !config.highlight.is_empty()
+        || !config.materials.is_empty()
+        || config.color_map != ColorMap::Off;
+    if !asked && mesh.vertex_colors.is_none() && mesh.face_colors.is_none() {
+        return Ok(Arc::new(BaseColors::default()));
+    }
+    mesh.base_colors
+        .get_or_try_make(ColorKey::of(config, space), || compute(mesh, config, space))
+}
+
+/// [`resolve`] without the memo.
+fn compute(mesh: &Mesh, config: &Config, space: ColorSpace) -> Result<BaseColors> {
     let by_group = lookup(
         "highlight",
         "groups (OBJ `g`/`o`)",
@@ -130,6 +182,18 @@ fn mixed(
         ColorMap::Overhang => (None, Some(overhang_colors(mesh, config, space))),
     };
     let vertex = map_vertex.or_else(|| file(&mesh.vertex_colors));
+    // A per-vertex map with no `highlight` colour over it: every face
+    // interpolates the map, which the per-face sources below would only
+    // find out face by face (bunny curvature, render of a cached model:
+    // 15.67 → 15.3 M wasm fuel).
+    let per_vertex_map = matches!(config.color_map, ColorMap::Curvature | ColorMap::Scalar);
+    if per_vertex_map && by_group.iter().all(Option::is_none) {
+        return Ok(BaseColors {
+            face: None,
+            vertex,
+            face_wins: None,
+        });
+    }
     let nf = mesh.indices.len();
     let group = |f: usize| mesh.face_groups.as_ref().map(|g| g[f] as usize);
     let material = |f: usize| mesh.face_materials.as_ref().map(|m| m[f] as usize);

@@ -47,9 +47,9 @@ impl Surface {
             indices: mesh.indices.clone(),
             face_normals: mesh.face_normals(),
             smooth: config.smooth.then(|| mesh.corner_normals()),
-            face_colors: base.face,
-            vertex_colors: base.vertex,
-            face_wins: base.face_wins,
+            face_colors: base.face.clone(),
+            vertex_colors: base.vertex.clone(),
+            face_wins: base.face_wins.clone(),
             face_material,
             materials,
         })
@@ -58,7 +58,7 @@ impl Surface {
     /// Triangle `t`'s corner base colours, and whether they differ (to be
     /// interpolated); `None` when the surface has no colours of its own
     /// (the lighting's uniform `color` applies).
-    #[inline]
+    #[inline(always)]
     pub fn corner_colors(&self, t: usize) -> Option<([[f32; 3]; 3], bool)> {
         let face_wins = self.face_wins.as_ref().is_some_and(|w| w[t]);
         match (&self.vertex_colors, &self.face_colors) {

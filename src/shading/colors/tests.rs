@@ -20,8 +20,52 @@ fn config(mut v: serde_json::Value) -> Config {
     Config::from_json(&v.to_string()).unwrap_or_else(|e| panic!("{v}: {e}"))
 }
 
+/// The colours as a render resolves them; each test's calls also check
+/// that the mesh's memo gives what resolving afresh does.
 fn resolve(mesh: &Mesh, config: &Config) -> Result<BaseColors> {
-    super::resolve(mesh, config, ColorSpace::of(config))
+    let space = ColorSpace::of(config);
+    let kept = super::resolve(mesh, config, space).map(Arc::unwrap_or_clone);
+    let fresh = super::resolve(&mesh.clone_without_memos(), config, space).map(Arc::unwrap_or_clone);
+    match (&kept, &fresh) {
+        (Ok(a), Ok(b)) => assert_eq!(a, b, "the memo's colours are the config's"),
+        (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+        _ => panic!("the memo and a fresh resolve disagree: {kept:?} against {fresh:?}"),
+    }
+    kept
+}
+
+#[test]
+fn colours_are_kept_for_the_same_options_and_only_those() {
+    let m = model("bunny.obj");
+    let space = ColorSpace::of(&config(json!({})));
+    let curvature = config(json!({"color_map": "curvature"}));
+    let first = super::resolve(&m, &curvature, space).expect("resolves");
+    // Another camera and light: the same colours, not resolved again.
+    let moved = config(json!({"color_map": "curvature", "azimuth": 40, "light_dir": [1, 0, 0]}));
+    assert!(Arc::ptr_eq(&first, &super::resolve(&m, &moved, space).expect("resolves")));
+    // Each option the colours depend on resolves them again.
+    for changed in [
+        json!({"color_map": "curvature", "vertex_smoothing": 3}),
+        json!({"color_map": "curvature", "color_map_palette": ["#000000", "#ffffff"]}),
+        json!({"color_map": "overhang"}),
+        json!({"color_map": "overhang", "overhang_angle": 30}),
+        json!({"color_map": "overhang", "up": [0, 1, 0]}),
+        json!({"color_map": "scalar", "scalar_function": "x"}),
+        json!({"color_map": "scalar", "scalar_function": "y"}),
+        json!({"color": "#ff0000", "materials": {}}),
+    ] {
+        let c = config(changed.clone());
+        let again = super::resolve(&m, &c, space).expect("resolves");
+        assert!(!Arc::ptr_eq(&first, &again), "{changed}");
+        let fresh = super::resolve(&m.clone_without_memos(), &c, space).expect("resolves");
+        assert_eq!(*again, *fresh, "{changed}");
+    }
+    // The colour space too.
+    let linear = ColorSpace::of(&config(json!({"gamma_correction": true})));
+    let a = super::resolve(&m, &curvature, linear).expect("resolves");
+    let b = super::resolve(&m, &curvature, linear).expect("resolves");
+    assert!(Arc::ptr_eq(&a, &b));
+    assert_ne!(*a, *first);
 }
 
 fn hex(s: &str) -> [f32; 3] {
