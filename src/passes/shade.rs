@@ -692,8 +692,8 @@ struct LaneRun<'a> {
 /// at a time, no lane idle: the scratch writes and reads cost more than
 /// the idle lanes of short runs do.)
 ///
-/// One copy of the tile loop per (perspective, point lights, colours, one
-/// light, default exponents), so a chunk runs its own case's code: decided per
+/// One copy of the tile loop per (perspective, point lights, colours, light
+/// count, default exponents), so a chunk runs its own case's code: decided per
 /// chunk, the default bunny's 19.6k chunks cost about 380 fuel each
 /// (`shade` 12.6 → 10.5 M fuel at 500²). (A one-light copy for the
 /// colour path too measured the default at 10.4 M against 9.4: wasm-opt
@@ -707,6 +707,9 @@ struct LaneRun<'a> {
 /// dispatches on the exponents: render of a cached model, curvature
 /// 17.05 → 15.67 M fuel, three lights 19.06 → 17.80 M; the default
 /// 11.972913 → 11.972953 M, its first call +92k (translating the copies).
+/// Those of two, three and four lights have the count as a constant
+/// (`COUNT`, see [`LaneLights::light`]): three lights 17.71 → 15.66 M, the
+/// first call 20.91 → 21.08 M.
 fn shade_lanes(
     setup: &Setup,
     surface: &Surface,
@@ -739,35 +742,37 @@ fn shade_lanes(
     let default_powers =
         params.material.shininess == Exponent::Squarings(5) && params.fresnel.1 == Exponent::Int(5);
     macro_rules! tile {
-        ($cache:ident: $($p:literal, $l:literal, $c:literal, $one:pat, $d:pat => $o:literal, $od:literal);*) => {
-            match (perspective, lights.points, colors, lights.count == 1, default_powers) {
-                $(($p, $l, $c, $one, $d) => shade_lanes_tile::<$p, $l, $c, $o, $od>(setup, surface, &ctx, rect, ids, out, $cache),)*
+        ($cache:ident: $($p:literal, $l:literal, $c:literal, $n:pat, $d:pat => $o:literal, $od:literal);*) => {
+            match (perspective, lights.points, colors, lights.count, default_powers) {
+                $(($p, $l, $c, $n, $d) => shade_lanes_tile::<$p, $l, $c, $o, $od>(setup, surface, &ctx, rect, ids, out, $cache),)*
             }
         };
     }
     with_lane_tris(|cache| {
         tile!(cache:
-          true, false, false, true, true => true, true; false, false, false, true, true => true, true;
-          true, false, false, true, false => true, false; false, false, false, true, false => true, false;
-          true, false, false, false, _ => false, false; false, false, false, false, _ => false, false;
-          true, false, true, true, true => true, true; false, false, true, true, true => true, true;
-          true, true, false, false, true => false, true; false, true, false, false, true => false, true;
-          true, false, true, _, _ => false, false; true, true, false, _, _ => false, false;
-          true, true, true, _, _ => false, false; false, false, true, _, _ => false, false;
-          false, true, false, _, _ => false, false; false, true, true, _, _ => false, false)
+          true, false, false, 1, true => 1, true; false, false, false, 1, true => 1, true;
+          true, false, false, 1, false => 1, false; false, false, false, 1, false => 1, false;
+          true, false, false, _, _ => 0, false; false, false, false, _, _ => 0, false;
+          true, false, true, 1, true => 1, true; false, false, true, 1, true => 1, true;
+          true, true, false, 2, true => 2, true; false, true, false, 2, true => 2, true;
+          true, true, false, 3, true => 3, true; false, true, false, 3, true => 3, true;
+          true, true, false, 4, true => 4, true; false, true, false, 4, true => 4, true;
+          true, false, true, _, _ => 0, false; true, true, false, _, _ => 0, false;
+          true, true, true, _, _ => 0, false; false, false, true, _, _ => 0, false;
+          false, true, false, _, _ => 0, false; false, true, true, _, _ => 0, false)
     });
 }
 
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
-/// some point light or none, colours from the file or not, one light or
-/// more, the default exponents or any (`DEFAULT_POWERS`, see
-/// [`LaneLights::light`]).
+/// some point light or none, colours from the file or not, a known count
+/// of lights or any (`COUNT`), the default exponents or any
+/// (`DEFAULT_POWERS`; both see [`LaneLights::light`]).
 #[inline(never)]
 fn shade_lanes_tile<
     const PERSPECTIVE: bool,
     const POINTS: bool,
     const COLORS: bool,
-    const ONE: bool,
+    const COUNT: usize,
     const DEFAULT_POWERS: bool,
 >(
     setup: &Setup,
@@ -829,7 +834,7 @@ fn shade_lanes_tile<
             // bunny render of a cached model 500² 14.27 → 14.15 M wasm
             // fuel, 2000² 114.20 → 113.64 M.)
             let (lo, hi) = (row + x, row + end);
-            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, ONE, DEFAULT_POWERS>(
+            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, COUNT, DEFAULT_POWERS>(
                 &ctx,
                 &start,
                 &tri.step,
@@ -852,7 +857,7 @@ fn shade_lanes_run<
     const PERSPECTIVE: bool,
     const POINTS: bool,
     const COLORS: bool,
-    const ONE: bool,
+    const COUNT: usize,
     const DEFAULT_POWERS: bool,
 >(
     ctx: &LaneRun,
@@ -887,7 +892,7 @@ fn shade_lanes_run<
             (true, false) => simd::each3(|a| q[a].mul(inv_w)),
         };
         let base = COLORS.then(|| simd::each3(|a| line(QC + a, k).mul(inv_w)));
-        let c = lights.light::<POINTS, ONE, DEFAULT_POWERS>(base, p, n, v);
+        let c = lights.light::<POINTS, COUNT, DEFAULT_POWERS>(base, p, n, v);
         if at + 4 < hi {
             // A whole chunk with more of the run after it: no mask. (The
             // last chunk's stores were charged to every chunk: in the same
@@ -1144,9 +1149,14 @@ mod tests {
             point([-2.0, 1.0, 2.0], [0.3, 1.0, 0.3]),
             directional([0.0, 1.0, 0.2], [0.1, 0.1, 0.5]),
         ];
-        // The default exponents (their own code under one light) and others.
+        // Each count of lights its copies are written out for (one to
+        // four, with a point), and lights in a loop (two directional).
+        let two = three[..2].to_vec();
+        let four = [three.clone(), vec![directional([-1.0, 0.5, 0.0], [0.4, 0.2, 0.1])]].concat();
+        let two_directional = vec![key[0], three[2]];
+        // The default exponents (their own code) and others.
         for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
-            for lights in [&key, &three] {
+            for lights in [&key, &two, &three, &four, &two_directional] {
                 for colors in [false, true] {
                     for (perspective, near) in [(true, false), (false, false), (true, true)] {
                         let worst =

@@ -504,8 +504,9 @@ impl LaneLights {
     /// `light_many` up to rounding (n·l, the sums, in another order); the
     /// shade pass's loop for every light list it packs (see `shade.rs`).
     /// `POINTS`: some light has a position (`self.points`); without,
-    /// the point-light code is not in the loop at all. `ONE`: there is
-    /// exactly one light, and no loop. `DEFAULT_POWERS`: the shininess is
+    /// the point-light code is not in the loop at all. `COUNT`: there are
+    /// exactly that many lights (1–4), their terms written out one after
+    /// the other; 0: `self.count` of them, in a loop. `DEFAULT_POWERS`: the shininess is
     /// 32 (`Squarings(5)`) and the fresnel power 5 (`Int(5)`), computed
     /// without a dispatch on them.
     ///
@@ -515,7 +516,7 @@ impl LaneLights {
     /// radiance (`LaneLight::diffuse`, `glossy`), and n·h is n·l + n·v
     /// (n·v being the rim's too) over |l + v|.
     #[inline(always)]
-    pub fn light<const POINTS: bool, const ONE: bool, const DEFAULT_POWERS: bool>(
+    pub fn light<const POINTS: bool, const COUNT: usize, const DEFAULT_POWERS: bool>(
         &self,
         base: Option<[F4; 3]>,
         p: [F4; 3],
@@ -532,8 +533,7 @@ impl LaneLights {
         // of a cached model 15.39 → 15.21 M fuel). Only a zero's sign can differ
         // from starting at +0, which no later step distinguishes.
         let (mut diffuse, mut spec) = ([F4::splat(-0.0); 3], [F4::splat(-0.0); 3]);
-        let count = if ONE { 1 } else { self.count };
-        for s in &self.lights[..count] {
+        let mut term = |s: &LaneLight| {
             let (l, atten) = if POINTS && s.point {
                 let t = [
                     F4::splat(s.v[0]).sub(p[0]),
@@ -562,6 +562,29 @@ impl LaneLights {
                     m.shininess.pow_lanes(ndh)
                 };
                 add_lit(&mut spec, s.glossy, power, atten, lit);
+            }
+        };
+        // A known count written out: no loop over the lights, whose
+        // constants then stay in locals across the tile's chunks instead
+        // of being loaded by each light's turn (render of a cached model,
+        // the reference's three lights 17.71 → 15.66 M wasm fuel; the one
+        // light of the default 11.973 → 11.954 M, 2000² 94.17 → 93.94 M).
+        // (`for s in &self.lights[..COUNT]`: LLVM kept the loop, 17.71 M.)
+        if COUNT == 0 {
+            for s in &self.lights[..self.count] {
+                term(s);
+            }
+        } else {
+            let l = &self.lights;
+            term(&l[0]);
+            if COUNT > 1 {
+                term(&l[1]);
+            }
+            if COUNT > 2 {
+                term(&l[2]);
+            }
+            if COUNT > 3 {
+                term(&l[3]);
             }
         }
         let amb = match self.ambient_up {
@@ -1258,13 +1281,13 @@ mod tests {
                 let (at, n, v) = (vec4(&|j| s[j].1), vec4(&|j| s[j].0), vec4(&|j| s[j].2));
                 let base = Some([0, 1, 2].map(|k| f4(&|j| s[j].3[k])));
                 let c = lanes_of
-                    .light::<true, false, false>(base, at, n, v)
+                    .light::<true, 0, false>(base, at, n, v)
                     .map(F4::lanes);
                 // One base for all four, folded into the factors.
                 let one = [0.3, 0.6, 0.9];
                 let folded = lanes_of.with_base(one);
                 let f = folded
-                    .light::<true, false, false>(None, at, n, v)
+                    .light::<true, 0, false>(None, at, n, v)
                     .map(F4::lanes);
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
                     let want = p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m);
