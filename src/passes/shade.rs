@@ -709,7 +709,11 @@ struct LaneRun<'a> {
 /// 11.972913 → 11.972953 M, its first call +92k (translating the copies).
 /// Those of two, three and four lights have the count as a constant
 /// (`COUNT`, see [`LaneLights::light`]): three lights 17.71 → 15.66 M, the
-/// first call 20.91 → 21.08 M.
+/// first call 20.91 → 21.08 M. With 20 copies, each is now called
+/// through an opaque pointer after all: the first call translates one
+/// copy, not the 85 KB function they made inlined together (first call
+/// 21.08 → 20.53 M; render of a cached model 11.9536 → 11.9533 M, three
+/// lights 15.66 → 15.68 M, curvature 14.910 → 14.922 M).
 fn shade_lanes(
     setup: &Setup,
     surface: &Surface,
@@ -741,10 +745,11 @@ fn shade_lanes(
     // (bunny 500² render of a cached model 15.47 → 15.39 M fuel).
     let default_powers =
         params.material.shininess == Exponent::Squarings(5) && params.fresnel.1 == Exponent::Int(5);
+    type TileFn = fn(&Setup, &Surface, &LaneRun, (u32, u32, u32, u32), &[u32], [&mut &mut [f32]; 3], &mut [LaneTri; LANE_CACHE]);
     macro_rules! tile {
         ($cache:ident: $($p:literal, $l:literal, $c:literal, $n:pat, $d:pat => $o:literal, $od:literal);*) => {
             match (perspective, lights.points, colors, lights.count, default_powers) {
-                $(($p, $l, $c, $n, $d) => shade_lanes_tile::<$p, $l, $c, $o, $od>(setup, surface, &ctx, rect, ids, out, $cache),)*
+                $(($p, $l, $c, $n, $d) => std::hint::black_box(shade_lanes_tile::<$p, $l, $c, $o, $od> as TileFn)(setup, surface, &ctx, rect, ids, out, $cache),)*
             }
         };
     }
