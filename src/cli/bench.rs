@@ -242,6 +242,9 @@ fn model_bytes(
     }
 }
 
+/// How long [`time_ms`] runs a case untimed before timing it.
+const WARM_UP: std::time::Duration = std::time::Duration::from_millis(200);
+
 pub(super) fn median(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
     match xs.len() {
@@ -251,9 +254,17 @@ pub(super) fn median(mut xs: Vec<f64>) -> f64 {
     }
 }
 
-/// Median wall time of `runs` calls of `f`, after one untimed warm-up call.
+/// Median wall time of `runs` calls of `f`, after an untimed warm-up: calls
+/// until [`WARM_UP`] has passed, one at least, so that a light case is timed
+/// at the machine's steady state (clock ramped up, caches and allocator
+/// warm). With a single warm-up call, the bunny's one-thread median moved
+/// from 2.5 to 6.3 ms between runs of the suite on this 2-core machine.
 pub(super) fn time_ms<T>(runs: usize, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
+    let warm = Instant::now();
     let mut last = f()?;
+    while warm.elapsed() < WARM_UP {
+        last = f()?;
+    }
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
@@ -356,7 +367,7 @@ fn measure_wasm(
 pub fn run(args: &BenchArgs) -> Result<String> {
     let root = repo_root();
     let dir = models_dir(&root)?;
-    let runs = args.runs.unwrap_or(if args.quick { 3 } else { 7 });
+    let runs = args.runs.unwrap_or(if args.quick { 3 } else { 21 });
     let heavy_runs = if args.quick { 1 } else { runs.min(3) };
     let wasm_runs = if args.quick { 1 } else { 3 };
     let wasm_path = args
@@ -624,7 +635,7 @@ fn table(
     let mut s = String::new();
     s.push_str("# maquette bench\n\n");
     s.push_str(&format!(
-        "Native: median of {runs} runs ({heavy_runs} for 2000² and 1M triangles) after a warm-up; \
+        "Native: median of {runs} runs ({heavy_runs} for 2000² and 1M triangles) after 200 ms of warm-up; \
          1T = one rayon thread, {threads}T = all threads of this machine; render of the parsed model \
          (frame build included); parse timed separately on one thread.\n"
     ));
