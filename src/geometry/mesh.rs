@@ -55,7 +55,8 @@ pub struct Mesh {
     /// the options they depend on: renders of a cached model that differ
     /// only in camera or light do not resolve them again (see
     /// `shading::colors::resolve`).
-    pub(crate) base_colors: Memo<crate::shading::colors::ColorKey, crate::shading::colors::BaseColors>,
+    pub(crate) base_colors:
+        Memo<crate::shading::colors::ColorKey, crate::shading::colors::BaseColors>,
 }
 
 /// One value derived from a mesh under some options (the key), kept for
@@ -79,11 +80,17 @@ impl<K: Clone, V> Clone for Memo<K, V> {
 impl<K: PartialEq, V> Memo<K, V> {
     /// The value kept for `key`, or `make`'s, which is then kept instead
     /// (an error is returned and nothing kept).
-    pub fn get_or_try_make<E>(&self, key: K, make: impl FnOnce() -> Result<V, E>) -> Result<Arc<V>, E> {
+    pub fn get_or_try_make<E>(
+        &self,
+        key: K,
+        make: impl FnOnce() -> Result<V, E>,
+    ) -> Result<Arc<V>, E> {
         let kept = |m: &Mutex<Option<(K, Arc<V>)>>| {
-            m.lock()
-                .ok()
-                .and_then(|kept| kept.as_ref().filter(|(k, _)| *k == key).map(|(_, v)| v.clone()))
+            m.lock().ok().and_then(|kept| {
+                kept.as_ref()
+                    .filter(|(k, _)| *k == key)
+                    .map(|(_, v)| v.clone())
+            })
         };
         if let Some(v) = kept(&self.0) {
             return Ok(v);

@@ -10,6 +10,7 @@ pub mod stl;
 pub mod triangulate;
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 
 use crate::geometry::{Mesh, MeshBuilder};
 use crate::Result;
@@ -63,29 +64,79 @@ pub fn load(format: ModelFormat, bytes: &[u8]) -> Result<Mesh> {
 /// Merges vertices whose coordinates are bitwise equal (after turning -0.0
 /// into 0.0). New vertices get indices in order of first appearance and the
 /// map is only looked up, never iterated, so the output is deterministic.
-/// (The standard SipHash map: an FxHash-style hasher was no faster natively,
-/// 2.6–2.9 ms against 2.4–2.8 ms welding the 91k corners of `complex_bin.stl`.)
 #[derive(Default)]
 pub(crate) struct Welder {
-    map: HashMap<[u64; 3], u32>,
+    map: HashMap<WeldKey, u32, BuildHasherDefault<WeldHasher>>,
 }
 
 impl Welder {
     pub fn with_capacity(n: usize) -> Welder {
         Welder {
-            map: HashMap::with_capacity(n),
+            map: HashMap::with_capacity_and_hasher(n, BuildHasherDefault::default()),
         }
     }
 
     /// The index of `p` in `b.positions`, appending it if it is new.
     pub fn index(&mut self, b: &mut MeshBuilder, p: [f64; 3]) -> u32 {
-        let key = p.map(|c| (c + 0.0).to_bits());
+        let key = WeldKey(p.map(|c| (c + 0.0).to_bits()));
         let next = b.positions.len() as u32;
         let i = *self.map.entry(key).or_insert(next);
         if i == next {
             b.positions.push(p);
         }
         i
+    }
+}
+
+/// A vertex's coordinate bits, hashed as three words.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct WeldKey([u64; 3]);
+
+impl Hash for WeldKey {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        for w in self.0 {
+            state.write_u64(w);
+        }
+    }
+}
+
+/// The welder's hash: each word folded in by a multiply, then the
+/// finaliser of MurmurHash3 (`fmix64`), so that the low bits (the table's
+/// bucket) and the top seven (its control bytes) depend on every bit of
+/// all three coordinates. The standard SipHash cost 233 wasm fuel a corner:
+/// a 100k-triangle binary STL's first call 261.8 → 196.3 M fuel; natively
+/// it was 741 M of the 2.37 G instructions reading and rendering a
+/// 1M-triangle one. Unkeyed, as SipHash is in the plugin (wasm32 has no
+/// randomness), so a file built to collide could slow its own welding; a
+/// file cannot reach another one's.
+#[derive(Default, Clone, Copy)]
+pub(crate) struct WeldHasher(u64);
+
+impl Hasher for WeldHasher {
+    #[inline]
+    fn write_u64(&mut self, w: u64) {
+        self.0 = (self.0 ^ w)
+            .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            .rotate_left(29);
+    }
+
+    /// Other writes (none from [`WeldKey`]) eight bytes at a time.
+    fn write(&mut self, bytes: &[u8]) {
+        for c in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..c.len()].copy_from_slice(c);
+            self.write_u64(u64::from_le_bytes(w));
+        }
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        let mut h = self.0;
+        h ^= h >> 33;
+        h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        h ^= h >> 33;
+        h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+        h ^ (h >> 33)
     }
 }
 
@@ -186,6 +237,57 @@ mod tests {
         .collect();
         assert_eq!(ids, vec![0, 1, 0, 1]);
         assert_eq!(b.positions.len(), 2);
+    }
+
+    /// The welder's hash spreads the vertices of real meshes over a table's
+    /// buckets (low bits) and control bytes (top seven bits) as evenly as
+    /// random values would: a grid of f32 coordinates (few bits differ
+    /// between neighbours) and small integers.
+    #[test]
+    fn the_weld_hash_spreads_mesh_coordinates() {
+        let hash = |p: [f64; 3]| {
+            let mut h = WeldHasher::default();
+            WeldKey(p.map(f64::to_bits)).hash(&mut h);
+            h.finish()
+        };
+        let torus = (0..400).flat_map(|i| {
+            (0..250).map(move |j| {
+                let (u, v) = (i as f32 * 0.0157, j as f32 * 0.0251);
+                let r = 1.0 + 0.3 * v.cos();
+                [r * u.cos(), r * u.sin(), 0.3 * v.sin()].map(f64::from)
+            })
+        });
+        let cubes = (0..46).flat_map(|x| {
+            (0..46).flat_map(move |y| (0..46).map(move |z| [x, y, z].map(f64::from)))
+        });
+        for (name, keys) in [
+            ("torus", torus.collect::<Vec<_>>()),
+            ("integer grid", cubes.collect()),
+        ] {
+            let n = keys.len();
+            let buckets = (n * 4 / 3).next_power_of_two();
+            let mut used = vec![false; buckets];
+            let mut top = [0usize; 128];
+            for &p in &keys {
+                let h = hash(p);
+                used[h as usize & (buckets - 1)] = true;
+                top[(h >> 57) as usize] += 1;
+            }
+            // Random hashes fill 1 − e^(−n/buckets) of the buckets.
+            let expected = buckets as f64 * (1.0 - (-(n as f64) / buckets as f64).exp());
+            let filled = used.iter().filter(|&&u| u).count() as f64;
+            assert!(
+                filled > 0.97 * expected,
+                "{name}: {filled} buckets of {expected:.0} expected"
+            );
+            let (lo, hi) = (top.iter().min().copied(), top.iter().max().copied());
+            let mean = n as f64 / 128.0;
+            assert!(
+                lo.is_some_and(|l| l as f64 > 0.8 * mean)
+                    && hi.is_some_and(|h| (h as f64) < 1.2 * mean),
+                "{name}: top bits from {lo:?} to {hi:?}, mean {mean:.0}"
+            );
+        }
     }
 
     #[test]

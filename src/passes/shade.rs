@@ -745,7 +745,15 @@ fn shade_lanes(
     // (bunny 500² render of a cached model 15.47 → 15.39 M fuel).
     let default_powers =
         params.material.shininess == Exponent::Squarings(5) && params.fresnel.1 == Exponent::Int(5);
-    type TileFn = fn(&Setup, &Surface, &LaneRun, (u32, u32, u32, u32), &[u32], [&mut &mut [f32]; 3], &mut [LaneTri; LANE_CACHE]);
+    type TileFn = fn(
+        &Setup,
+        &Surface,
+        &LaneRun,
+        (u32, u32, u32, u32),
+        &[u32],
+        [&mut &mut [f32]; 3],
+        &mut [LaneTri; LANE_CACHE],
+    );
     macro_rules! tile {
         ($cache:ident: $($p:literal, $l:literal, $c:literal, $n:pat, $d:pat => $o:literal, $od:literal);*) => {
             match (perspective, lights.points, colors, lights.count, default_powers) {
@@ -1157,7 +1165,11 @@ mod tests {
         // Each count of lights its copies are written out for (one to
         // four, with a point), and lights in a loop (two directional).
         let two = three[..2].to_vec();
-        let four = [three.clone(), vec![directional([-1.0, 0.5, 0.0], [0.4, 0.2, 0.1])]].concat();
+        let four = [
+            three.clone(),
+            vec![directional([-1.0, 0.5, 0.0], [0.4, 0.2, 0.1])],
+        ]
+        .concat();
         let two_directional = vec![key[0], three[2]];
         // The default exponents (their own code) and others.
         for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {

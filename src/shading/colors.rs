@@ -94,7 +94,11 @@ impl ColorKey {
             vertex_smoothing: config.vertex_smoothing,
             overhang_angle: config.overhang_angle,
             up: config.up,
-            highlight: config.highlight.iter().map(|(n, s)| (n.clone(), s.color)).collect(),
+            highlight: config
+                .highlight
+                .iter()
+                .map(|(n, s)| (n.clone(), s.color))
+                .collect(),
             materials: config.materials.clone(),
         }
     }

@@ -25,7 +25,8 @@ fn config(mut v: serde_json::Value) -> Config {
 fn resolve(mesh: &Mesh, config: &Config) -> Result<BaseColors> {
     let space = ColorSpace::of(config);
     let kept = super::resolve(mesh, config, space).map(Arc::unwrap_or_clone);
-    let fresh = super::resolve(&mesh.clone_without_memos(), config, space).map(Arc::unwrap_or_clone);
+    let fresh =
+        super::resolve(&mesh.clone_without_memos(), config, space).map(Arc::unwrap_or_clone);
     match (&kept, &fresh) {
         (Ok(a), Ok(b)) => assert_eq!(a, b, "the memo's colours are the config's"),
         (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
@@ -42,7 +43,10 @@ fn colours_are_kept_for_the_same_options_and_only_those() {
     let first = super::resolve(&m, &curvature, space).expect("resolves");
     // Another camera and light: the same colours, not resolved again.
     let moved = config(json!({"color_map": "curvature", "azimuth": 40, "light_dir": [1, 0, 0]}));
-    assert!(Arc::ptr_eq(&first, &super::resolve(&m, &moved, space).expect("resolves")));
+    assert!(Arc::ptr_eq(
+        &first,
+        &super::resolve(&m, &moved, space).expect("resolves")
+    ));
     // Each option the colours depend on resolves them again.
     for changed in [
         json!({"color_map": "curvature", "vertex_smoothing": 3}),
