@@ -9,9 +9,6 @@ pub mod ply;
 pub mod stl;
 pub mod triangulate;
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hash, Hasher};
-
 use crate::geometry::{Mesh, MeshBuilder};
 use crate::Result;
 
@@ -62,82 +59,99 @@ pub fn load(format: ModelFormat, bytes: &[u8]) -> Result<Mesh> {
 }
 
 /// Merges vertices whose coordinates are bitwise equal (after turning -0.0
-/// into 0.0). New vertices get indices in order of first appearance and the
-/// map is only looked up, never iterated, so the output is deterministic.
+/// into 0.0). New vertices get indices in order of first appearance, which
+/// are the builder's positions (all of them come from here), and the table
+/// is only looked up, never iterated, so the output is deterministic.
+///
+/// An open-addressing table of the vertices' indices, probed linearly and
+/// kept at most half full, with the keys beside it in vertex order: in
+/// wasm, a std `HashMap` lookup cost about 120 fuel a corner beside the
+/// hash (a 100k-triangle binary STL's first call 159.0 → 154.9 M fuel).
 #[derive(Default)]
 pub(crate) struct Welder {
-    map: HashMap<WeldKey, u32, BuildHasherDefault<WeldHasher>>,
+    /// Per slot, 1 + the index of the vertex there, 0 if empty; a power of
+    /// two long (or empty before the first vertex).
+    slots: Vec<u32>,
+    /// Per vertex, its coordinate bits.
+    keys: Vec<[u64; 3]>,
 }
 
 impl Welder {
+    /// A welder for about `n` vertices (it grows past them).
     pub fn with_capacity(n: usize) -> Welder {
         Welder {
-            map: HashMap::with_capacity_and_hasher(n, BuildHasherDefault::default()),
+            slots: vec![0; (2 * n).max(8).next_power_of_two()],
+            keys: Vec::with_capacity(n),
         }
     }
 
     /// The index of `p` in `b.positions`, appending it if it is new.
     pub fn index(&mut self, b: &mut MeshBuilder, p: [f64; 3]) -> u32 {
-        let key = WeldKey(p.map(|c| (c + 0.0).to_bits()));
-        let next = b.positions.len() as u32;
-        let i = *self.map.entry(key).or_insert(next);
-        if i == next {
-            b.positions.push(p);
+        let key = p.map(|c| (c + 0.0).to_bits());
+        if 2 * (self.keys.len() + 1) > self.slots.len() {
+            self.grow();
         }
+        let mask = self.slots.len() - 1;
+        let mut at = weld_hash(key) as usize & mask;
+        loop {
+            match self.slots[at] {
+                0 => break,
+                s if self.keys[s as usize - 1] == key => return s - 1,
+                _ => at = (at + 1) & mask,
+            }
+        }
+        // A new vertex (one corner in six on a closed mesh) through an
+        // opaque call: inlined, its pushes' code was charged to every
+        // corner (a 100k-triangle binary STL's welding 26.8 M fuel against
+        // 31.9 M, its first call 154.9 → 149.8 M).
+        let insert: fn(&mut Welder, usize, [u64; 3], &mut MeshBuilder, [f64; 3]) -> u32 =
+            std::hint::black_box(Welder::insert);
+        insert(self, at, key, b, p)
+    }
+
+    /// Vertex `p` (bits `key`) into the empty slot `at`, its index out.
+    fn insert(&mut self, at: usize, key: [u64; 3], b: &mut MeshBuilder, p: [f64; 3]) -> u32 {
+        let i = self.keys.len() as u32;
+        self.slots[at] = i + 1;
+        self.keys.push(key);
+        b.positions.push(p);
         i
     }
-}
 
-/// A vertex's coordinate bits, hashed as three words.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct WeldKey([u64; 3]);
-
-impl Hash for WeldKey {
-    fn hash<H: Hasher>(&self, state: &mut H) {
-        for w in self.0 {
-            state.write_u64(w);
+    /// Twice the slots, every vertex placed again.
+    #[cold]
+    fn grow(&mut self) {
+        let mut slots = vec![0u32; (2 * self.slots.len()).max(8)];
+        let mask = slots.len() - 1;
+        for (i, &key) in self.keys.iter().enumerate() {
+            let mut at = weld_hash(key) as usize & mask;
+            while slots[at] != 0 {
+                at = (at + 1) & mask;
+            }
+            slots[at] = i as u32 + 1;
         }
+        self.slots = slots;
     }
 }
 
 /// The welder's hash: each word folded in by a multiply, then the
 /// finaliser of MurmurHash3 (`fmix64`), so that the low bits (the table's
-/// bucket) and the top seven (its control bytes) depend on every bit of
-/// all three coordinates. The standard SipHash cost 233 wasm fuel a corner:
-/// a 100k-triangle binary STL's first call 261.8 → 196.3 M fuel; natively
-/// it was 741 M of the 2.37 G instructions reading and rendering a
-/// 1M-triangle one. Unkeyed, as SipHash is in the plugin (wasm32 has no
-/// randomness), so a file built to collide could slow its own welding; a
-/// file cannot reach another one's.
-#[derive(Default, Clone, Copy)]
-pub(crate) struct WeldHasher(u64);
-
-impl Hasher for WeldHasher {
-    #[inline]
-    fn write_u64(&mut self, w: u64) {
-        self.0 = (self.0 ^ w)
-            .wrapping_mul(0x9e37_79b9_7f4a_7c15)
-            .rotate_left(29);
+/// slot) depend on every bit of all three coordinates. The standard
+/// SipHash cost 233 wasm fuel a corner: a 100k-triangle binary STL's first
+/// call 261.8 → 196.3 M fuel; natively it was 741 M of the 2.37 G
+/// instructions reading and rendering a 1M-triangle one. Unkeyed, as
+/// SipHash is in the plugin (wasm32 has no randomness), so a file built to
+/// collide could slow its own welding; a file cannot reach another one's.
+fn weld_hash(key: [u64; 3]) -> u64 {
+    let mut h = 0u64;
+    for w in key {
+        h = (h ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29);
     }
-
-    /// Other writes (none from [`WeldKey`]) eight bytes at a time.
-    fn write(&mut self, bytes: &[u8]) {
-        for c in bytes.chunks(8) {
-            let mut w = [0u8; 8];
-            w[..c.len()].copy_from_slice(c);
-            self.write_u64(u64::from_le_bytes(w));
-        }
-    }
-
-    #[inline]
-    fn finish(&self) -> u64 {
-        let mut h = self.0;
-        h ^= h >> 33;
-        h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
-        h ^= h >> 33;
-        h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
-        h ^ (h >> 33)
-    }
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+    h ^ (h >> 33)
 }
 
 /// Normals as given by a file, made unit length; `None` when any of them is
@@ -240,16 +254,10 @@ mod tests {
     }
 
     /// The welder's hash spreads the vertices of real meshes over a table's
-    /// buckets (low bits) and control bytes (top seven bits) as evenly as
-    /// random values would: a grid of f32 coordinates (few bits differ
-    /// between neighbours) and small integers.
+    /// slots (its low bits) as evenly as random values would: a grid of f32
+    /// coordinates (few bits differ between neighbours) and small integers.
     #[test]
     fn the_weld_hash_spreads_mesh_coordinates() {
-        let hash = |p: [f64; 3]| {
-            let mut h = WeldHasher::default();
-            WeldKey(p.map(f64::to_bits)).hash(&mut h);
-            h.finish()
-        };
         let torus = (0..400).flat_map(|i| {
             (0..250).map(move |j| {
                 let (u, v) = (i as f32 * 0.0157, j as f32 * 0.0251);
@@ -265,28 +273,45 @@ mod tests {
             ("integer grid", cubes.collect()),
         ] {
             let n = keys.len();
-            let buckets = (n * 4 / 3).next_power_of_two();
-            let mut used = vec![false; buckets];
-            let mut top = [0usize; 128];
+            let slots = (2 * n).next_power_of_two();
+            let mut used = vec![false; slots];
             for &p in &keys {
-                let h = hash(p);
-                used[h as usize & (buckets - 1)] = true;
-                top[(h >> 57) as usize] += 1;
+                used[weld_hash(p.map(f64::to_bits)) as usize & (slots - 1)] = true;
             }
-            // Random hashes fill 1 − e^(−n/buckets) of the buckets.
-            let expected = buckets as f64 * (1.0 - (-(n as f64) / buckets as f64).exp());
+            // Random hashes fill 1 − e^(−n/slots) of the slots.
+            let expected = slots as f64 * (1.0 - (-(n as f64) / slots as f64).exp());
             let filled = used.iter().filter(|&&u| u).count() as f64;
             assert!(
                 filled > 0.97 * expected,
-                "{name}: {filled} buckets of {expected:.0} expected"
+                "{name}: {filled} slots of {expected:.0} expected"
             );
-            let (lo, hi) = (top.iter().min().copied(), top.iter().max().copied());
-            let mean = n as f64 / 128.0;
-            assert!(
-                lo.is_some_and(|l| l as f64 > 0.8 * mean)
-                    && hi.is_some_and(|h| (h as f64) < 1.2 * mean),
-                "{name}: top bits from {lo:?} to {hi:?}, mean {mean:.0}"
-            );
+        }
+    }
+
+    /// The table against a plain map, on many vertices with repeats, through
+    /// its growth from empty and from a capacity.
+    #[test]
+    fn the_welder_numbers_vertices_as_a_map_does() {
+        let mut seed = 0x9e37_79b9u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let points: Vec<[f64; 3]> = (0..60_000)
+            .map(|_| [0, 1, 2].map(|_| (next() % 40) as f64 * 0.25 - 5.0))
+            .collect();
+        for mut w in [Welder::default(), Welder::with_capacity(1000)] {
+            let mut b = MeshBuilder::default();
+            let mut seen = std::collections::HashMap::new();
+            for &p in &points {
+                let want = seen.len() as u32;
+                let want = *seen.entry(p.map(|c| (c + 0.0).to_bits())).or_insert(want);
+                assert_eq!(w.index(&mut b, p), want);
+            }
+            assert_eq!(b.positions.len(), seen.len());
+            assert!(seen.len() > 30_000, "repeats and new vertices both");
         }
     }
 
