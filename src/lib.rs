@@ -30,6 +30,21 @@ mod plugin;
 #[cfg(feature = "cli")]
 pub mod wasm_runner;
 
+/// What the unit tests share.
+#[cfg(test)]
+pub(crate) mod testing {
+    /// Marsaglia's xorshift64 from `seed` (not zero): the same stream of
+    /// pseudo-random words on every run and target, for generated cases.
+    pub fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        }
+    }
+}
+
 pub use error::{Error, Result};
 pub use io::ModelFormat;
 pub use render::{render, render_model, Image, Output};

@@ -315,13 +315,8 @@ mod tests {
 
     #[test]
     fn corner_angles_in_lanes_are_the_scalar_bits() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut words = crate::testing::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut next = || (words() >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0;
         let mut cases = vec![
             // Degenerate: a repeated corner, all three equal, collinear.
             [[0.0; 3], [0.0; 3], [1.0, 2.0, 3.0]],

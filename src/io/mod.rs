@@ -292,13 +292,7 @@ mod tests {
     /// its growth from empty and from a capacity.
     #[test]
     fn the_welder_numbers_vertices_as_a_map_does() {
-        let mut seed = 0x9e37_79b9u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::testing::xorshift(0x9e37_79b9);
         let points: Vec<[f64; 3]> = (0..60_000)
             .map(|_| [0, 1, 2].map(|_| (next() % 40) as f64 * 0.25 - 5.0))
             .collect();

@@ -1584,13 +1584,7 @@ mod tests {
             check_number(tok);
         }
         // Every digit count, point position and exponent: generated.
-        let mut seed = 0x0b1e_c7u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::testing::xorshift(0x000b_1ec7);
         for _ in 0..200_000 {
             let r = next();
             let ndigits = 1 + (r % 24) as usize;
@@ -1731,13 +1725,7 @@ mod tests {
             "\r",
             "x y z",
         ];
-        let mut seed = 0x11e5_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::testing::xorshift(0x11e5);
         for _ in 0..5_000 {
             let mut text = String::new();
             for _ in 0..next() % 12 {
@@ -1849,13 +1837,7 @@ mod tests {
             "1#",
             "3.1+e2",
         ];
-        let mut seed = 0x7e57_0001_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::testing::xorshift(0x7e57_0001);
         let blanks = [" ", " ", " ", "  ", "\t", " \t"];
         let mut fast_lines = 0;
         for _ in 0..100_000 {
@@ -1915,13 +1897,7 @@ mod tests {
     #[test]
     fn plain_faces_are_read_as_the_general_reader_reads_them() {
         let count = 40;
-        let mut seed = 0x5eed_f00d_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::testing::xorshift(0x5eed_f00d);
         let mut fast_lines = 0;
         for _ in 0..100_000 {
             let mut text = String::from("f");

@@ -1340,13 +1340,8 @@ mod tests {
         // Random sub-triangles (tiny to larger than a tile, clipped by the
         // tile or not) against a per-sample test of the three edge
         // functions with the top-left rule.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |n: i32| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % n as u64) as i32
-        };
+        let mut words = crate::testing::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut next = |n: i32| (words() % n as u64) as i32;
         let rect = (64, 32, 64, 48);
         for case in 0..3000 {
             let scale = [3, 40, 700, 9000][case % 4];
