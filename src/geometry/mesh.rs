@@ -85,14 +85,12 @@ impl<K: PartialEq, V> Memo<K, V> {
         key: K,
         make: impl FnOnce() -> Result<V, E>,
     ) -> Result<Arc<V>, E> {
-        let kept = |m: &Mutex<Option<(K, Arc<V>)>>| {
-            m.lock().ok().and_then(|kept| {
-                kept.as_ref()
-                    .filter(|(k, _)| *k == key)
-                    .map(|(_, v)| v.clone())
-            })
-        };
-        if let Some(v) = kept(&self.0) {
+        let kept = self.0.lock().ok().and_then(|slot| {
+            slot.as_ref()
+                .filter(|(k, _)| *k == key)
+                .map(|(_, v)| v.clone())
+        });
+        if let Some(v) = kept {
             return Ok(v);
         }
         let v = Arc::new(make()?);

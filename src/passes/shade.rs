@@ -724,7 +724,7 @@ fn shade_lanes(
     out: [&mut &mut [f32]; 3],
 ) {
     let perspective = params.view_dir.is_none();
-    let colors = surface.vertex_colors.is_some() || surface.face_colors.is_some();
+    let colors = surface.colors.vertex.is_some() || surface.colors.face.is_some();
     // Without colours from the file, the one base colour folded into the
     // lights' factors (see `LaneLights::with_base`).
     let folded;
@@ -1073,9 +1073,9 @@ mod tests {
             },
         );
         let mut surface = Surface::new(&mesh, &config).expect("a surface");
-        assert!(surface.vertex_colors.is_some(), "the file's vertex colours");
+        assert!(surface.colors.vertex.is_some(), "the file's vertex colours");
         if !colors {
-            surface.vertex_colors = None;
+            surface.colors = Arc::default();
         }
         let mut params = Lighting::new(&config, &camera, &mesh);
         params.lights = lights;

@@ -286,9 +286,10 @@ mod tests {
             indices: mesh.indices.clone(),
             face_normals: mesh.face_normals(),
             smooth: None,
-            face_colors: Some(faces.iter().map(|&g| COLORS[g as usize]).collect()),
-            vertex_colors: None,
-            face_wins: None,
+            colors: Arc::new(crate::shading::colors::BaseColors {
+                face: Some(faces.iter().map(|&g| COLORS[g as usize]).collect()),
+                ..Default::default()
+            }),
             face_material: None,
             materials: Vec::new(),
         };

@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+use super::colors::BaseColors;
 use super::lighting::Material;
 use crate::config::Config;
 use crate::geometry::normals::CornerNormals;
@@ -18,13 +19,10 @@ pub struct Surface {
     pub face_normals: Arc<Vec<Vec3>>,
     /// Smooth shading: the corner normals; `None` for flat shading.
     pub smooth: Option<Arc<CornerNormals>>,
-    /// Per-face base colours in the lighting space.
-    pub face_colors: Option<Vec<[f32; 3]>>,
-    /// Per-vertex base colours in the lighting space, interpolated across faces.
-    pub vertex_colors: Option<Vec<[f32; 3]>>,
-    /// When both are set: per face, whether its face colour applies (a
-    /// `highlight` over a colour map); else vertex colours win where set.
-    pub face_wins: Option<Vec<bool>>,
+    /// Per-face and per-vertex base colours in the lighting space, as
+    /// [`super::colors::resolve`] gives them (shared with the mesh's memo,
+    /// not copied per render).
+    pub colors: Arc<BaseColors>,
     /// Per-face index into `materials`, when `highlight` overrides the
     /// specular, shininess or ambient of some OBJ group; `None`: every face
     /// has the global material.
@@ -47,9 +45,7 @@ impl Surface {
             indices: mesh.indices.clone(),
             face_normals: mesh.face_normals(),
             smooth: config.smooth.then(|| mesh.corner_normals()),
-            face_colors: base.face.clone(),
-            vertex_colors: base.vertex.clone(),
-            face_wins: base.face_wins.clone(),
+            colors: base,
             face_material,
             materials,
         })
@@ -60,8 +56,9 @@ impl Surface {
     /// (the lighting's uniform `color` applies).
     #[inline(always)]
     pub fn corner_colors(&self, t: usize) -> Option<([[f32; 3]; 3], bool)> {
-        let face_wins = self.face_wins.as_ref().is_some_and(|w| w[t]);
-        match (&self.vertex_colors, &self.face_colors) {
+        let c = &*self.colors;
+        let face_wins = c.face_wins.as_ref().is_some_and(|w| w[t]);
+        match (&c.vertex, &c.face) {
             (Some(vc), _) if !face_wins => Some((self.indices[t].map(|v| vc[v as usize]), true)),
             (_, Some(fc)) => Some(([fc[t]; 3], false)),
             _ => None,
