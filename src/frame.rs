@@ -20,13 +20,13 @@ use crate::{bail, Result};
 pub const MAX_PIXELS: u64 = 8192 * 8192;
 
 /// A graph ready to compile, with what was resolved on the way.
-pub struct Frame {
-    pub graph: Graph,
+pub struct Frame<'a> {
+    pub graph: Graph<'a>,
     pub camera: Camera,
 }
 
 /// Build the pass graph that renders `mesh` with `config`.
-pub fn build(mesh: &Mesh, config: &Config) -> Result<Frame> {
+pub fn build<'a>(mesh: &'a Mesh, config: &Config) -> Result<Frame<'a>> {
     if config.format == OutputFormat::Svg {
         bail!("format \"svg\" has no pass graph: it is rendered by crate::svg");
     }

@@ -288,7 +288,7 @@ fn cube() -> Mesh {
     b.finish()
 }
 
-fn plan(mesh: &Mesh, config: &Config) -> Plan {
+fn plan<'a>(mesh: &'a Mesh, config: &Config) -> Plan<'a> {
     maquette::frame::build(mesh, config)
         .and_then(|f| f.graph.compile())
         .expect("plan")

@@ -13,10 +13,10 @@ pub struct Stage {
 }
 
 /// The compiled graph: what runs, in which stages, in which buffers.
-pub struct Plan {
+pub struct Plan<'a> {
     pub frame: FrameSize,
     pub planes: Vec<PlaneDesc>,
-    pub(crate) passes: Vec<PassNode>,
+    pub(crate) passes: Vec<PassNode<'a>>,
     pub stages: Vec<Stage>,
     /// Names of the passes culled because nothing reads their outputs.
     pub culled: Vec<String>,
@@ -29,10 +29,10 @@ pub struct Plan {
     pub(crate) frame_slots: Vec<Format>,
 }
 
-impl Graph {
+impl<'a> Graph<'a> {
     /// Cull, stage and allocate. Fails on a graph that is wired wrong
     /// (nothing presented, a tile plane read across a stage barrier).
-    pub fn compile(self) -> Result<Plan> {
+    pub fn compile(self) -> Result<Plan<'a>> {
         let Some(presented) = self.presented else {
             bail!("graph: nothing presented")
         };
@@ -171,7 +171,7 @@ impl Graph {
     }
 }
 
-impl Plan {
+impl Plan<'_> {
     /// The names of the passes that run, in order.
     pub fn pass_names(&self) -> Vec<&str> {
         self.passes.iter().map(|p| p.name.as_str()).collect()
@@ -200,7 +200,7 @@ impl Plan {
     }
 }
 
-impl fmt::Display for Plan {
+impl fmt::Display for Plan<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let fr = self.frame;
         writeln!(

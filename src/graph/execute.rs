@@ -20,7 +20,7 @@ pub struct PlaneView<'a> {
 /// Sees every intermediate plane of a run (for dumps and snapshot digests).
 pub type Observer<'o> = dyn FnMut(&PlaneView) + 'o;
 
-impl Plan {
+impl Plan<'_> {
     /// Run the plan and return the presented plane's channels.
     pub fn execute(&self) -> Result<Vec<Buffer>> {
         self.run(None)

@@ -49,26 +49,27 @@ pub struct PassCtx<'a> {
     pub outputs: smallvec::SmallVec<[PlaneMut<'a>; 2]>,
 }
 
-/// The function that runs a pass on one tile.
-pub type RunFn = Box<dyn Fn(&mut PassCtx) -> Result<()> + Send + Sync>;
+/// The function that runs a pass on one tile. It may borrow what the frame
+/// is built from (`'a`: the mesh), which outlives the graph's one run.
+pub type RunFn<'a> = Box<dyn Fn(&mut PassCtx) -> Result<()> + Send + Sync + 'a>;
 
-pub(crate) struct PassNode {
+pub(crate) struct PassNode<'a> {
     pub name: String,
     pub reads: Vec<(PlaneId, Access)>,
     pub writes: Vec<PlaneId>,
-    pub run: RunFn,
+    pub run: RunFn<'a>,
 }
 
 /// The graph being set up for one frame.
-pub struct Graph {
+pub struct Graph<'a> {
     pub frame: FrameSize,
     pub(crate) planes: Vec<PlaneDesc>,
-    pub(crate) passes: Vec<PassNode>,
+    pub(crate) passes: Vec<PassNode<'a>>,
     pub(crate) presented: Option<PlaneId>,
 }
 
-impl Graph {
-    pub fn new(frame: FrameSize) -> Graph {
+impl<'a> Graph<'a> {
+    pub fn new(frame: FrameSize) -> Graph<'a> {
         Graph {
             frame,
             planes: Vec::new(),
@@ -78,7 +79,7 @@ impl Graph {
     }
 
     /// Start declaring a pass named `name` (planes it creates are `"<name>.<output>"`).
-    pub fn pass(&mut self, name: &str) -> PassBuilder<'_> {
+    pub fn pass(&mut self, name: &str) -> PassBuilder<'_, 'a> {
         PassBuilder {
             graph: self,
             name: name.to_string(),
@@ -98,14 +99,14 @@ impl Graph {
 }
 
 /// Declares one pass: its reads, its outputs, then its function.
-pub struct PassBuilder<'g> {
-    graph: &'g mut Graph,
+pub struct PassBuilder<'g, 'a> {
+    graph: &'g mut Graph<'a>,
     name: String,
     reads: Vec<(PlaneId, Access)>,
     writes: Vec<PlaneId>,
 }
 
-impl PassBuilder<'_> {
+impl<'a> PassBuilder<'_, 'a> {
     /// Read `plane` within the tile only.
     pub fn read(&mut self, plane: PlaneId) -> &mut Self {
         self.reads.push((plane, Access::Tile));
@@ -138,7 +139,7 @@ impl PassBuilder<'_> {
     }
 
     /// Finish the declaration with the function that runs the pass on a tile.
-    pub fn run(&mut self, run: impl Fn(&mut PassCtx) -> Result<()> + Send + Sync + 'static) {
+    pub fn run(&mut self, run: impl Fn(&mut PassCtx) -> Result<()> + Send + Sync + 'a) {
         self.graph.passes.push(PassNode {
             name: std::mem::take(&mut self.name),
             reads: std::mem::take(&mut self.reads),

@@ -31,11 +31,11 @@ use crate::shading::{Lighting, Material, Surface};
 use crate::simd::{self, F4, U4};
 
 /// Declare the shade pass: lights the samples of `tri`.
-pub fn add(
-    graph: &mut Graph,
+pub fn add<'a>(
+    graph: &mut Graph<'a>,
     tri: PlaneId,
     setup: Arc<Setup>,
-    surface: Arc<Surface>,
+    surface: Arc<Surface<'a>>,
     params: Lighting,
 ) -> PlaneId {
     let mut pass = graph.pass("shade");
@@ -257,7 +257,7 @@ fn shade_run<F: Shader>(
 /// of the transparency pass), with the same per-triangle cache as the shade pass.
 pub struct SampleShader<'a> {
     setup: &'a Setup,
-    surface: &'a Surface,
+    surface: &'a Surface<'a>,
     params: &'a Lighting,
     cache: Vec<(u32, TriangleData)>,
 }

@@ -29,12 +29,12 @@ use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::{Lighting, Surface};
 
 /// Declare the transparency pass over the opaque `raster` result and its colour.
-pub fn add(
-    graph: &mut Graph,
+pub fn add<'a>(
+    graph: &mut Graph<'a>,
     raster: RasterOutputs,
     color: PlaneId,
     setup: Arc<Setup>,
-    surface: Arc<Surface>,
+    surface: Arc<Surface<'a>>,
     lighting: Lighting,
     strokes: StrokeParams,
     tonemap: Option<TonemapParams>,
@@ -282,8 +282,8 @@ mod tests {
         );
         let faces = mesh.face_groups.clone().unwrap_or_default();
         let surface = Surface {
-            positions: mesh.positions.clone(),
-            indices: mesh.indices.clone(),
+            positions: &mesh.positions,
+            indices: &mesh.indices,
             face_normals: mesh.face_normals(),
             smooth: None,
             colors: Arc::new(crate::shading::colors::BaseColors {

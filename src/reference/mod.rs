@@ -32,7 +32,7 @@ use crate::Result;
 use bvh::Bvh;
 
 /// The scene as the reference sees it.
-pub struct Reference {
+pub struct Reference<'a> {
     pub width: u32,
     pub height: u32,
     pub camera: Camera,
@@ -41,7 +41,7 @@ pub struct Reference {
     /// Triangle corners in f64 (the mesh's f32 positions, exactly).
     tris: Vec<[DVec3; 3]>,
     bvh: Bvh,
-    surface: Surface,
+    surface: Surface<'a>,
     /// The config's lighting; [`Reference::render`] takes others as well.
     pub lighting: Lighting,
     cull_backface: bool,
@@ -210,9 +210,9 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     ((px - s * dx).powi(2) + (py - s * dy).powi(2)).sqrt()
 }
 
-impl Reference {
+impl<'a> Reference<'a> {
     /// The scene `config` renders of `mesh`.
-    pub fn new(mesh: &Mesh, config: &Config) -> Result<Reference> {
+    pub fn new(mesh: &'a Mesh, config: &Config) -> Result<Reference<'a>> {
         let (w, h) = (config.width, config.height);
         let camera = camera::resolve(config, mesh, w as f64 / h as f64)?;
         let p = |i: u32| DVec3::from_array(mesh.positions[i as usize].map(f64::from));

@@ -12,10 +12,14 @@ use crate::geometry::normals::CornerNormals;
 use crate::geometry::Mesh;
 
 /// The per-triangle and per-vertex attributes the shader interpolates.
+///
+/// The positions and indices are the mesh's own, borrowed for the frame:
+/// copied per render, they were 18 MB of a 1M-triangle mesh written and
+/// read again (memmove 5.5% of its native render, perf).
 #[derive(Debug, Default)]
-pub struct Surface {
-    pub positions: Vec<[f32; 3]>,
-    pub indices: Vec<[u32; 3]>,
+pub struct Surface<'a> {
+    pub positions: &'a [[f32; 3]],
+    pub indices: &'a [[u32; 3]],
     pub face_normals: Arc<Vec<Vec3>>,
     /// Smooth shading: the corner normals; `None` for flat shading.
     pub smooth: Option<Arc<CornerNormals>>,
@@ -31,18 +35,18 @@ pub struct Surface {
     pub materials: Vec<Material>,
 }
 
-impl Surface {
+impl<'a> Surface<'a> {
     /// The surface of `mesh` as `config` asks: corner normals when smooth,
     /// the base colours of [`super::colors::resolve`] (file, materials,
     /// colour map, highlight) in the lighting space, and the per-group
     /// materials of `highlight`.
-    pub fn new(mesh: &Mesh, config: &Config) -> crate::Result<Surface> {
+    pub fn new(mesh: &'a Mesh, config: &Config) -> crate::Result<Surface<'a>> {
         let space = super::lighting::ColorSpace::of(config);
         let base = super::colors::resolve(mesh, config, space)?;
         let (face_material, materials) = group_materials(mesh, config);
         Ok(Surface {
-            positions: mesh.positions.clone(),
-            indices: mesh.indices.clone(),
+            positions: &mesh.positions,
+            indices: &mesh.indices,
             face_normals: mesh.face_normals(),
             smooth: config.smooth.then(|| mesh.corner_normals()),
             colors: base,
