@@ -16,6 +16,10 @@
 //! patch records which `ConsumeFuel` pays for each instruction and counts
 //! each dispatch); `FUELPROF_PAID=FILE` lists the instructions each of
 //! them pays for, with how often each ran.
+//! `FUELPROF_OPS=KIND`: the instructions dispatched by kind and where those
+//! of KIND ran (fuel is one an instruction, host time is not: see the
+//! block). `FUELPROF_TRANSLATED=1`: the functions the call translated,
+//! largest first (what a first call's lazy translation is charged for).
 //! Built against wasmi patched by `wasmi-profile.patch` (see
 //! `bench/fuelprof.sh`); a development tool, not part of Maquette.
 use std::collections::HashMap;
@@ -59,8 +63,29 @@ fn main() {
         (ip < f.1 + f.2).then(|| (f.0, (ip - f.1) / size, f.1 + f.2))
     };
     let name = |f: u32, n: usize| -> String {
-        names.get(&f).map_or("?".into(), |s| s.chars().take(n).collect())
+        names
+            .get(&f)
+            .map_or("?".into(), |s| s.chars().take(n).collect())
     };
+    if std::env::var("FUELPROF_TRANSLATED").is_ok() {
+        // What the call translated (wasmi translates a function on its first
+        // call and charges 7 fuel a byte of its body), largest first.
+        let sizes = body_sizes(&wasm);
+        let mut translated: Vec<(usize, u32)> = prof
+            .funcs
+            .iter()
+            .map(|f| (sizes.get(&f.0).copied().unwrap_or(0), f.0))
+            .collect();
+        translated.sort_by(|a, b| b.cmp(a));
+        let bytes: usize = translated.iter().map(|t| t.0).sum();
+        println!(
+            "translated {} functions, {bytes} bytes of bodies",
+            translated.len()
+        );
+        for (size, f) in translated.iter().take(top) {
+            println!("{size:8} {f:5} {}", name(*f, 100));
+        }
+    }
     let mut per_func: HashMap<u32, u64> = HashMap::new();
     // (total, entries, fuel per entry, function, offset, address)
     let mut regions: Vec<(u64, u64, u64, u32, usize, usize)> = Vec::new();
@@ -69,12 +94,20 @@ fn main() {
     let mut idle: Vec<(i64, u64, u64, f64, u32, usize)> = Vec::new();
     let mut total = 0;
     // Each dispatched instruction to the region that pays for it.
-    let maps = wasmi::profile::FUEL_MAPS.lock().unwrap().take().unwrap_or_default();
+    let maps = wasmi::profile::FUEL_MAPS
+        .lock()
+        .unwrap()
+        .take()
+        .unwrap_or_default();
     let mut ran: HashMap<usize, u64> = HashMap::new();
     let dispatched = wasmi::profile::take_dispatched();
     for (&ip, &n) in &dispatched {
-        let Some((func, off, _)) = locate(ip) else { continue };
-        let Some(&payer) = maps.get(&func).and_then(|m| m.get(off)) else { continue };
+        let Some((func, off, _)) = locate(ip) else {
+            continue;
+        };
+        let Some(&payer) = maps.get(&func).and_then(|m| m.get(off)) else {
+            continue;
+        };
         if payer != u32::MAX {
             let size = std::mem::size_of::<wasmi_ir::Instruction>();
             *ran.entry(ip - (off - payer as usize) * size).or_default() += n;
@@ -86,9 +119,20 @@ fn main() {
         *per_func.entry(func).or_default() += count * f;
         regions.push((count * f, count, f, func, off, ip));
         let ran = ran.get(&ip).copied().unwrap_or(0);
-        idle.push(((count * f) as i64 - ran as i64, count, f, ran as f64 / count as f64, func, off));
+        idle.push((
+            (count * f) as i64 - ran as i64,
+            count,
+            f,
+            ran as f64 / count as f64,
+            func,
+            off,
+        ));
     }
-    let which = if first_only { "first call" } else { "render of the cached model" };
+    let which = if first_only {
+        "first call"
+    } else {
+        "render of the cached model"
+    };
     println!("call fuel {fuel} ({which}); in regions {total}; the rest is lazy translation (7 fuel a byte of each function first called)");
     let mut per_func: Vec<_> = per_func.into_iter().collect();
     per_func.sort_by(|a, b| b.1.cmp(&a.1));
@@ -100,7 +144,10 @@ fn main() {
     println!("\n== regions: Mfuel, entries x fuel per entry, function, instruction offset");
     let line = |r: &(u64, u64, u64, u32, usize, usize), width: usize| {
         let (fuel, entries, each, func, offset) = (r.0 as f64 / 1e6, r.1, r.2, r.3, r.4);
-        format!("{fuel:8.3} M {entries:9} x {each:6}  {func:5} @{offset:6} {}", name(func, width))
+        format!(
+            "{fuel:8.3} M {entries:9} x {each:6}  {func:5} @{offset:6} {}",
+            name(func, width)
+        )
     };
     for r in regions.iter().take(top) {
         println!("{}", line(r, 70));
@@ -116,7 +163,13 @@ fn main() {
     for r in idle.iter().take(top.min(25)) {
         println!(
             "{:8.3} M {:9} x {:6} ({:6.1})  {:5} @{:6} {}",
-            r.0 as f64 / 1e6, r.1, r.2, r.3, r.4, r.5, name(r.4, 60)
+            r.0 as f64 / 1e6,
+            r.1,
+            r.2,
+            r.3,
+            r.4,
+            r.5,
+            name(r.4, 60)
         );
     }
     // `FUELPROF_PAID=FILE`: the instructions each of those regions pays
@@ -130,7 +183,12 @@ fn main() {
             };
             out += &format!(
                 "\n==== {:.3} M not run: {} x {} (run {:.1}) @{} {}\n",
-                r.0 as f64 / 1e6, r.1, r.2, r.3, r.5, name(r.4, 200)
+                r.0 as f64 / 1e6,
+                r.1,
+                r.2,
+                r.3,
+                r.5,
+                name(r.4, 200)
             );
             for (k, &payer) in map.iter().enumerate() {
                 if payer as usize != r.5 {
@@ -141,10 +199,43 @@ fn main() {
                 #[allow(unsafe_code)]
                 let text = format!("{:?}", unsafe { &*(ip as *const wasmi_ir::Instruction) });
                 let n = dispatched.get(&ip).copied().unwrap_or(0);
-                out += &format!("  {n:9} @{k:6} {}\n", text.chars().take(150).collect::<String>());
+                out += &format!(
+                    "  {n:9} @{k:6} {}\n",
+                    text.chars().take(150).collect::<String>()
+                );
             }
         }
         std::fs::write(&path, out).expect("the paid listing");
+    }
+    if let Ok(op) = std::env::var("FUELPROF_OPS") {
+        // Fuel is one a wasmi instruction, time is not: an `I8x16Shuffle`
+        // costs wasmi about 150 host instructions (a byte loop), an
+        // `F32x4Mul` about 6 (callgrind). The instructions dispatched by
+        // kind, and where the kind `op` (e.g. I8x16Shuffle) ran.
+        let mut kinds: HashMap<String, u64> = HashMap::new();
+        let mut at: HashMap<u32, u64> = HashMap::new();
+        for (&ip, &n) in &dispatched {
+            // SAFETY: as in the dump below: inside a live compiled function.
+            #[allow(unsafe_code)]
+            let text = format!("{:?}", unsafe { &*(ip as *const wasmi_ir::Instruction) });
+            let kind: String = text.chars().take_while(|c| c.is_alphanumeric()).collect();
+            if kind == op {
+                *at.entry(locate(ip).map_or(u32::MAX, |l| l.0)).or_default() += n;
+            }
+            *kinds.entry(kind).or_default() += n;
+        }
+        let mut kinds: Vec<_> = kinds.into_iter().collect();
+        kinds.sort_by(|a, b| b.1.cmp(&a.1));
+        println!("\n== dispatched by kind");
+        for (k, n) in kinds.iter().take(top) {
+            println!("{n:10} {k}");
+        }
+        let mut at: Vec<_> = at.into_iter().collect();
+        at.sort_by(|a, b| b.1.cmp(&a.1));
+        println!("\n== {op} by function");
+        for (f, n) in at.iter().take(top) {
+            println!("{n:10} {f:5} {}", name(*f, 100));
+        }
     }
     if let Ok(path) = std::env::var("FUELPROF_DUMP") {
         let all = std::env::var("FUELPROF_ALL").is_ok();
@@ -200,4 +291,26 @@ fn function_names(wasm: &[u8]) -> HashMap<u32, String> {
         }
     }
     names
+}
+
+fn body_sizes(wasm: &[u8]) -> HashMap<u32, usize> {
+    let mut out = HashMap::new();
+    let mut idx = 0u32;
+    for p in wasmparser::Parser::new(0).parse_all(wasm).flatten() {
+        match p {
+            wasmparser::Payload::ImportSection(r) => {
+                for i in r.into_iter().flatten() {
+                    if matches!(i.ty, wasmparser::TypeRef::Func(_)) {
+                        idx += 1;
+                    }
+                }
+            }
+            wasmparser::Payload::CodeSectionEntry(b) => {
+                out.insert(idx, b.range().len());
+                idx += 1;
+            }
+            _ => {}
+        }
+    }
+    out
 }
