@@ -128,9 +128,12 @@ fn exports_the_wrapper_functions() {
 
 /// The wasm render is byte for byte the native one.
 fn assert_parity(name: &str, config: &str) {
-    let format = format_of(name);
-    let bytes = model(name);
-    let native = maquette::render_model(format, &bytes, config)
+    assert_parity_of(name, format_of(name), &model(name), config);
+}
+
+/// [`assert_parity`] of the model `bytes` (called `name` in messages).
+fn assert_parity_of(name: &str, format: ModelFormat, bytes: &[u8], config: &str) {
+    let native = maquette::render_model(format, bytes, config)
         .unwrap_or_else(|err| panic!("native render of {name} with {config}: {err}"));
     let Output::Raster(native) = native else {
         panic!("{name} with {config}: expected a raster image")
@@ -140,7 +143,7 @@ fn assert_parity(name: &str, config: &str) {
     let call = wasm_render(
         &mut plugin,
         &format.name().to_ascii_lowercase(),
-        &bytes,
+        bytes,
         config,
     );
     let (fuel, wall, memory) = (call.fuel, call.wall, call.memory_bytes);
@@ -172,6 +175,56 @@ fn assert_parity(name: &str, config: &str) {
             wasm_path().display()
         );
     }
+}
+
+/// A binary STL of a smooth closed surface, a sphere of `around` ×
+/// `across` quads, two triangles each.
+fn sphere_stl(around: u32, across: u32) -> Vec<u8> {
+    let point = |i: u32, j: u32| {
+        let u = std::f32::consts::TAU * i as f32 / around as f32;
+        let v = std::f32::consts::PI * j as f32 / across as f32;
+        [v.sin() * u.cos(), v.sin() * u.sin(), v.cos()]
+    };
+    let mut tris = Vec::new();
+    for j in 0..across {
+        for i in 0..around {
+            let [a, b, c, d] = [
+                point(i, j),
+                point(i + 1, j),
+                point(i + 1, j + 1),
+                point(i, j + 1),
+            ];
+            tris.extend([[a, c, b], [a, d, c]]);
+        }
+    }
+    let mut stl = vec![0u8; 80];
+    stl.extend((tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        stl.extend([0u8; 12]);
+        for c in t.iter().flatten() {
+            stl.extend(c.to_le_bytes());
+        }
+        stl.extend([0u8; 2]);
+    }
+    stl
+}
+
+/// A mesh large enough for the native shading to load its triangles ahead
+/// (`passes::shade`, from 65,536 triangles): the same bytes as the plugin,
+/// which does not.
+#[test]
+fn parity_of_a_large_mesh() {
+    let stl = sphere_stl(256, 130);
+    assert!(
+        stl.len() > 84 + 50 * 65_536,
+        "more triangles than the threshold"
+    );
+    assert_parity_of(
+        "a 66,560-triangle sphere",
+        ModelFormat::Stl,
+        &stl,
+        r#"{"width": 160, "height": 120}"#,
+    );
 }
 
 #[test]

@@ -93,6 +93,84 @@ pub fn shade_tile(
     );
 }
 
+/// Meshes from this many triangles up have their tile's triangles loaded
+/// ahead ([`load_ahead`]); smaller ones stay in the caches anyway.
+#[cfg(not(target_arch = "wasm32"))]
+const LOAD_AHEAD_TRIANGLES: usize = 1 << 16;
+
+/// The rows of a band whose triangles are loaded ahead together (a whole
+/// tile's overflowed the core's cache before its shading reached them).
+#[cfg(not(target_arch = "wasm32"))]
+const LOAD_AHEAD_ROWS: usize = 8;
+
+/// At the first row `y` of each band of a `tw` × `th` tile: on a large
+/// mesh, [`load_ahead`] the band's sub-triangles.
+#[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
+fn load_band_ahead(setup: &Setup, surface: &Surface, ids: &[u32], tw: usize, th: usize, y: usize) {
+    if y % LOAD_AHEAD_ROWS == 0 && surface.indices.len() >= LOAD_AHEAD_TRIANGLES {
+        let rows = y * tw..(y + LOAD_AHEAD_ROWS).min(th) * tw;
+        load_ahead(setup, surface, &ids[rows]);
+    }
+}
+
+/// Load the attributes of the sub-triangles the tile shows, a stage at a
+/// time for all of them, before the shading asks for them one at a time.
+/// A sub-triangle's setup reads its columns, then its triangle's vertex
+/// and normal ids, then their positions and normals: on a mesh larger
+/// than the caches, three cache misses in a row, each waiting for the
+/// last (about 250 ns a sub-triangle, 21% of a 1M-triangle render at
+/// 500², perf). Here each stage's loads are independent of one another,
+/// so the core has many in flight at once: `LaneTri::new` and this 18%
+/// together, the torus render's median 60.0 → 57.0 ms over ten
+/// alternating runs of 30 (one thread; tile-wide instead of by bands of
+/// rows, the loads came too early and no time was saved). Native only: the
+/// plugin's memory has no such latency to hide, and wasmi would charge
+/// every load. It only reads: the output is the same (tested against the
+/// plugin on a large mesh in `tests/wasm.rs`).
+#[cfg(not(target_arch = "wasm32"))]
+fn load_ahead(setup: &Setup, surface: &Surface, ids: &[u32]) {
+    // The ids in order of first sight along the rows (repeats within a
+    // run dropped, not across rows: the stages read those again, cached).
+    let mut subs: Vec<u32> = Vec::new();
+    let mut last = NONE;
+    for &id in ids {
+        if id != last && id != NONE {
+            subs.push(id);
+        }
+        last = id;
+    }
+    // What is read is folded into one value and kept, so the loads stay.
+    let mut seen = 0u32;
+    let mut tris = Vec::with_capacity(subs.len());
+    for &s in &subs {
+        let s = s as usize;
+        seen ^= setup.xs[s][0] as u32 ^ setup.ys[s][0] as u32;
+        seen ^= setup.inv_w[s][0].to_bits() ^ setup.clip_ref[s];
+        tris.push((setup.source[s] & !BACK_FACING) as usize);
+    }
+    for &t in &tris {
+        seen ^= surface.indices[t][0];
+        if let Some(cn) = &surface.smooth {
+            seen ^= cn.corners[t][0];
+        }
+    }
+    for &t in &tris {
+        for v in surface.indices[t] {
+            seen ^= surface.positions[v as usize][0].to_bits();
+        }
+        match &surface.smooth {
+            Some(cn) => {
+                for c in cn.corners[t] {
+                    seen ^= cn.normals[c as usize][0].to_bits();
+                }
+            }
+            None => seen ^= surface.face_normals[t].x.to_bits(),
+        }
+    }
+    std::hint::black_box(seen);
+}
+
 /// [`shade_tile`] on the per-sample path: every lighting the lanes path
 /// does not take.
 fn shade_scalar(
@@ -205,6 +283,8 @@ fn shade_run<F: Shader>(
     let mut cache: Vec<(u32, TriangleData)> = Vec::new();
     cache.resize_with(CACHE, || (NONE, TriangleData::default()));
     for y in 0..th as usize {
+        #[cfg(not(target_arch = "wasm32"))]
+        load_band_ahead(setup, surface, ids, tw, th as usize, y);
         let row = y * tw;
         let sy = (oy as i64 + y as i64) * one + one / 2;
         let mut x = 0;
@@ -818,6 +898,8 @@ fn shade_lanes_tile<
     // (with (id, data) pairs: bunny 500² `shade` 8.7 M fuel; apart: 8.6).
     let mut cached = vec![NONE; LANE_CACHE];
     for y in 0..th as usize {
+        #[cfg(not(target_arch = "wasm32"))]
+        load_band_ahead(setup, surface, ids, tw, th as usize, y);
         let row = y * tw;
         let down = F4::splat(y as f32);
         let mut x = 0;
