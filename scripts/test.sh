@@ -12,10 +12,8 @@ if ! git diff --quiet -- typst/maquette.wasm 2>/dev/null; then
   echo "note: typst/maquette.wasm differs from the committed one; commit the rebuilt plugin with the change." >&2
 fi
 
-echo "== cargo test"
+echo "== cargo test (the plugin's own unit tests, src/plugin.rs, among them)"
 cargo test --all-targets
-echo "== the plugin's own unit tests (src/plugin.rs), natively"
-cargo test --lib --no-default-features --features typst-plugin plugin::
 
 echo "== Typst integration tests"
 # PyPI typst 0.14.2 embeds Typst 0.14.0, older than the package's minimum

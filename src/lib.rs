@@ -24,7 +24,10 @@ pub mod shading;
 pub mod simd;
 pub mod svg;
 
-#[cfg(feature = "typst-plugin")]
+// Also in the crate's own tests, so `cargo test` runs the plugin's unit
+// tests without a build of its own (off wasm32 it needs nothing the
+// `typst-plugin` feature adds).
+#[cfg(any(feature = "typst-plugin", test))]
 mod plugin;
 
 #[cfg(feature = "cli")]
