@@ -28,7 +28,8 @@ struct Case {
     /// File name of the model in `../shared/models`, or the generated torus.
     model: Model,
     options: Map<String, Value>,
-    /// Heavy cases run fewer times.
+    /// Heavy cases run fewer times: natively at most [`HEAVY_RUNS`], in
+    /// wasm once (the torus's first call alone is 1.2 G fuel, seconds).
     heavy: bool,
 }
 
@@ -363,12 +364,19 @@ fn measure_wasm(
     })
 }
 
+/// Native runs of a heavy case (2000², 1M triangles) at most. This 2-core
+/// host's speed drifts from one stretch of seconds to the next: one
+/// binary's torus, median of 30 renders, ranged from 52 to 63 ms over ten
+/// runs, and a median of 3 takes whatever stretch it falls in. The heavy
+/// cases' 11 runs add about 20 s to the suite.
+const HEAVY_RUNS: usize = 11;
+
 /// Run the suite and print (and write) the table.
 pub fn run(args: &BenchArgs) -> Result<String> {
     let root = repo_root();
     let dir = models_dir(&root)?;
     let runs = args.runs.unwrap_or(if args.quick { 3 } else { 21 });
-    let heavy_runs = if args.quick { 1 } else { runs.min(3) };
+    let heavy_runs = if args.quick { 1 } else { runs.min(HEAVY_RUNS) };
     let wasm_runs = if args.quick { 1 } else { 3 };
     let wasm_path = args
         .wasm
