@@ -130,24 +130,21 @@ fn load_band_ahead(setup: &Setup, surface: &Surface, ids: &[u32], tw: usize, th:
 /// plugin on a large mesh in `tests/wasm.rs`).
 #[cfg(not(target_arch = "wasm32"))]
 fn load_ahead(setup: &Setup, surface: &Surface, ids: &[u32]) {
-    // The ids in order of first sight along the rows (repeats within a
-    // run dropped, not across rows: the stages read those again, cached).
-    let mut subs: Vec<u32> = Vec::new();
+    // What is read is folded into one value and kept, so the loads stay.
+    let mut seen = 0u32;
+    // The sub-triangles' columns, in order of first sight along the rows
+    // (repeats within a run dropped, not across rows: the later stages
+    // read those again, cached), and their triangles.
+    let mut tris = Vec::new();
     let mut last = NONE;
     for &id in ids {
         if id != last && id != NONE {
-            subs.push(id);
+            let s = id as usize;
+            seen ^= setup.xs[s][0] as u32 ^ setup.ys[s][0] as u32;
+            seen ^= setup.inv_w[s][0].to_bits() ^ setup.clip_ref[s];
+            tris.push((setup.source[s] & !BACK_FACING) as usize);
         }
         last = id;
-    }
-    // What is read is folded into one value and kept, so the loads stay.
-    let mut seen = 0u32;
-    let mut tris = Vec::with_capacity(subs.len());
-    for &s in &subs {
-        let s = s as usize;
-        seen ^= setup.xs[s][0] as u32 ^ setup.ys[s][0] as u32;
-        seen ^= setup.inv_w[s][0].to_bits() ^ setup.clip_ref[s];
-        tris.push((setup.source[s] & !BACK_FACING) as usize);
     }
     for &t in &tris {
         seen ^= surface.indices[t][0];
