@@ -31,10 +31,11 @@ struct HostState {
     output: Vec<u8>,
     /// A host function that could not do its job (a pointer out of bounds).
     fault: Option<String>,
-    /// Fuel per probe span of the call in progress (a `fuel-probe` build),
-    /// in order of first entry, and the open spans with their fuel at entry.
-    spans: Vec<(String, u64)>,
-    open: Vec<(String, u64)>,
+    /// What each probe span of the call in progress (a `fuel-probe` build)
+    /// cost, in order of first entry, and the open spans with their fuel
+    /// and time at entry.
+    spans: Vec<Span>,
+    open: Vec<(String, u64, Instant)>,
     /// Fuel inside outermost spans (a nested span counted once).
     spanned: u64,
 }
@@ -57,13 +58,24 @@ pub struct Call {
     pub wall: Duration,
     /// Linear memory size after the call, in bytes.
     pub memory_bytes: usize,
-    /// Fuel spent inside each probe span (`parse`, `build`, each pass),
-    /// summed over tiles; empty unless the plugin is a `fuel-probe` build.
-    /// A span inside another (`corner normals` in `build`) counts in both.
-    pub spans: Vec<(String, u64)>,
+    /// What each probe span (`parse`, `build`, each pass) cost, summed
+    /// over tiles; empty unless the plugin is a `fuel-probe` build. A span
+    /// inside another (`corner normals` in `build`) counts in both.
+    pub spans: Vec<Span>,
     /// Fuel inside outermost spans: the rest of [`Call::fuel`] is outside
     /// every span.
     pub spanned: u64,
+}
+
+/// One probe span's cost over a call, summed over its entries (a pass
+/// runs tile by tile).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Span {
+    pub name: String,
+    pub fuel: u64,
+    /// Wall time inside the span, the probe's host calls included (two a
+    /// tile, well under a microsecond each).
+    pub wall: Duration,
 }
 
 /// Why a call gave no bytes.
@@ -264,8 +276,9 @@ fn write_args_to_buffer(mut caller: Caller<'_, HostState>, ptr: u32) {
 }
 
 /// The plugin hands over its result: copy `len` bytes from `ptr`.
-/// A `fuel-probe` plugin enters or leaves a span: book the fuel used since
-/// its entry. Spans of one name nest at most once (a pass runs tile by tile).
+/// A `fuel-probe` plugin enters or leaves a span: book the fuel and the
+/// time used since its entry. Spans of one name nest at most once (a pass
+/// runs tile by tile).
 fn probe_span(mut caller: Caller<'_, HostState>, ptr: u32, len: u32, enter: u32) {
     let fuel = caller.get_fuel().unwrap_or(0);
     let Some(Extern::Memory(memory)) = caller.get_export("memory") else {
@@ -278,17 +291,25 @@ fn probe_span(mut caller: Caller<'_, HostState>, ptr: u32, len: u32, enter: u32)
     let name = String::from_utf8_lossy(&name).into_owned();
     let state = caller.data_mut();
     if enter == 1 {
-        state.open.push((name, fuel));
-    } else if let Some(k) = state.open.iter().rposition(|(n, _)| *n == name) {
-        let (_, start) = state.open.remove(k);
+        state.open.push((name, fuel, Instant::now()));
+    } else if let Some(k) = state.open.iter().rposition(|(n, ..)| *n == name) {
+        let (_, start, entered) = state.open.remove(k);
+        let wall = entered.elapsed();
         // Fuel counts down.
         let used = start.saturating_sub(fuel);
         if state.open.is_empty() {
             state.spanned += used;
         }
-        match state.spans.iter_mut().find(|(n, _)| *n == name) {
-            Some((_, total)) => *total += used,
-            None => state.spans.push((name, used)),
+        match state.spans.iter_mut().find(|s| s.name == name) {
+            Some(span) => {
+                span.fuel += used;
+                span.wall += wall;
+            }
+            None => state.spans.push(Span {
+                name,
+                fuel: used,
+                wall,
+            }),
         }
     }
 }

@@ -481,9 +481,10 @@ fn the_corpus_never_traps() {
 }
 
 /// A module that brackets a loop with probe spans, as a `fuel-probe` build of
-/// the plugin brackets its passes: the host books the loop's fuel to the span.
+/// the plugin brackets its passes: the host books the loop's fuel and time to
+/// the span.
 #[test]
-fn probe_spans_book_the_fuel_spent_inside_them() {
+fn probe_spans_book_the_fuel_and_time_spent_inside_them() {
     let wat = r#"
         (module
           (import "typst_env" "wasm_minimal_protocol_write_args_to_buffer" (func $args (param i32)))
@@ -504,12 +505,20 @@ fn probe_spans_book_the_fuel_spent_inside_them() {
     let mut plugin = WasmPlugin::load(&wasm).expect("loads");
     let call = plugin.call("render", &[]).expect("calls");
     assert_eq!(call.spans.len(), 1);
-    let (name, fuel) = &call.spans[0];
-    assert_eq!(name, "shade");
+    let span = &call.spans[0];
+    assert_eq!(span.name, "shade");
     // About 4 instructions an iteration; the span holds nearly all of the call.
     assert!(
-        *fuel >= 1000 && *fuel < call.fuel,
-        "{fuel} of {}",
+        span.fuel >= 1000 && span.fuel < call.fuel,
+        "{} of {}",
+        span.fuel,
         call.fuel
+    );
+    // And its time: some, within the call's.
+    assert!(
+        span.wall > std::time::Duration::ZERO && span.wall <= call.wall,
+        "{:?} of {:?}",
+        span.wall,
+        call.wall
     );
 }

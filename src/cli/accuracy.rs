@@ -446,6 +446,7 @@ pub fn run(args: &BenchArgs) -> Result<String> {
              the rest from a second render of the cached model.\n\n",
             "scene",
             &per_pass,
+            |f| mfuel(*f),
         ));
     }
     let out = args

@@ -371,6 +371,10 @@ fn measure_wasm(
 /// cases' 11 runs add about 20 s to the suite.
 const HEAVY_RUNS: usize = 11;
 
+/// Renders of the cached model whose per-span times the "time per pass"
+/// table takes the median of (the probe, light cases only).
+const PASS_TIME_RUNS: usize = 5;
+
 /// Run the suite and print (and write) the table.
 pub fn run(args: &BenchArgs) -> Result<String> {
     let root = repo_root();
@@ -417,6 +421,7 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         None => None,
     };
     let mut per_pass = Vec::new();
+    let mut pass_times = Vec::new();
     let mut first_call = Vec::new();
     let mut torus = None;
     let mut rows = Vec::new();
@@ -453,10 +458,11 @@ pub fn run(args: &BenchArgs) -> Result<String> {
             None => None,
         };
         if let Some(probe) = &probe {
-            per_pass.push((
-                case.name.clone(),
-                pass_fuel(probe, format, &bytes, &options.to_string()).map_err(label)?,
-            ));
+            let runs = if case.heavy { 1 } else { PASS_TIME_RUNS };
+            let (fuel, times) =
+                pass_costs(probe, format, &bytes, &options.to_string(), runs).map_err(label)?;
+            per_pass.push((case.name.clone(), fuel));
+            pass_times.push((case.name.clone(), times));
             first_call.push((
                 case.name.clone(),
                 first_call_fuel(probe, format, &bytes, &options.to_string()).map_err(label)?,
@@ -477,13 +483,19 @@ pub fn run(args: &BenchArgs) -> Result<String> {
         });
     }
 
-    let mut report = table(
-        &rows,
-        runs,
-        heavy_runs,
-        threads,
-        wasm.as_ref().map(|_| wasm_path.as_path()),
-    );
+    let loading = match &wasm {
+        Some(bytes) => {
+            let runs = if args.quick { 1 } else { LOAD_RUNS };
+            Some(PluginLoad {
+                path: &wasm_path,
+                bytes: bytes.len(),
+                ms: load_ms(bytes, runs)?,
+                runs,
+            })
+        }
+        None => None,
+    };
+    let mut report = table(&rows, runs, heavy_runs, threads, loading);
     if probe.is_some() {
         report.push_str(&pass_table(
             "\n## Fuel per pass\n\nFrom `--passes`, a `fuel-probe` build of the plugin, in Mfuel. *parse*: the \
@@ -491,6 +503,19 @@ pub fn run(args: &BenchArgs) -> Result<String> {
              summed over its tiles; *other*: the rest of that call (the protocol, the config, stage setup).\n\n",
             "case",
             &per_pass,
+            |f| mfuel(*f),
+        ));
+        report.push_str(&pass_table(
+            &format!(
+                "\n## Time per pass in wasmi\n\nThe same renders of the cached model: each span's wall \
+                 time in ms (the median of {PASS_TIME_RUNS} renders, one for 2000² and 1M triangles), \
+                 and after the slash its ns per unit of fuel. *render*: the whole call. Fuel is one \
+                 a wasmi instruction, time is not: a `v128` instruction costs wasmi a helper call, \
+                 `i8x16.shuffle` a byte loop (see bench/README.md).\n\n"
+            ),
+            "case",
+            &pass_times,
+            PassTime::cell,
         ));
         report.push_str(&pass_table(
             "\n## Fuel of the first call\n\nThe first render on a fresh `fuel-probe` plugin, in Mfuel: \
@@ -500,6 +525,7 @@ pub fn run(args: &BenchArgs) -> Result<String> {
              makes it.\n\n",
             "case",
             &first_call,
+            |f| mfuel(*f),
         ));
     }
     if !extra.is_empty() {
@@ -537,6 +563,21 @@ pub(super) fn pass_fuel(
     bytes: &[u8],
     options: &str,
 ) -> Result<Vec<(String, u64)>> {
+    Ok(pass_costs(probe, format, bytes, options, 1)?.0)
+}
+
+/// [`pass_fuel`], and each span's wall time in renders of the cached
+/// model (the median of `runs`, with the fuel of that span): wasmi's time
+/// per unit of fuel differs from pass to pass (see bench/README.md), so
+/// the fuel table alone does not say where a render's time goes. The
+/// probe's calls are in the time, two a tile, well under a microsecond.
+pub(super) fn pass_costs(
+    probe: &[u8],
+    format: ModelFormat,
+    bytes: &[u8],
+    options: &str,
+    runs: usize,
+) -> Result<(Vec<(String, u64)>, Vec<(String, PassTime)>)> {
     let format_name = format.name().to_ascii_lowercase();
     let args = render_args(&format_name, bytes, options);
     let mut plugin = WasmPlugin::load(probe)?;
@@ -544,15 +585,21 @@ pub(super) fn pass_fuel(
     let parse = first
         .spans
         .iter()
-        .find(|(n, _)| n == "parse")
-        .map(|(_, f)| *f)
+        .find(|s| s.name == "parse")
+        .map(|s| s.fuel)
         .unwrap_or(0);
     first.into_result()?;
     let second = plugin.call("render", &args)?;
     let mut spans = vec![("parse".to_string(), parse)];
-    spans.extend(second.spans.iter().filter(|(n, _)| n != "parse").cloned());
-    if let Some((_, again)) = second.spans.iter().find(|(n, _)| n == "parse") {
-        spans.push(("parse again".to_string(), *again));
+    spans.extend(
+        second
+            .spans
+            .iter()
+            .filter(|s| s.name != "parse")
+            .map(|s| (s.name.clone(), s.fuel)),
+    );
+    if let Some(again) = second.spans.iter().find(|s| s.name == "parse") {
+        spans.push(("parse again".to_string(), again.fuel));
     }
     // A model too large for the plugin's cache is parsed again: that too is
     // a span, so `other` stays the rest.
@@ -560,8 +607,53 @@ pub(super) fn pass_fuel(
         "other".to_string(),
         second.fuel.saturating_sub(second.spanned),
     ));
-    second.into_result()?;
-    Ok(spans)
+    let mut calls = vec![second];
+    while calls.len() < runs {
+        calls.push(plugin.call("render", &args)?);
+    }
+    let mut times: Vec<(String, PassTime)> = Vec::new();
+    for span in &calls[0].spans {
+        let walls = calls.iter().map(|c| {
+            c.spans
+                .iter()
+                .find(|s| s.name == span.name)
+                .map_or(0.0, |s| s.wall.as_secs_f64() * 1e3)
+        });
+        times.push((
+            span.name.clone(),
+            PassTime {
+                ms: median(walls.collect()),
+                fuel: span.fuel,
+            },
+        ));
+    }
+    let walls = calls.iter().map(|c| c.wall.as_secs_f64() * 1e3).collect();
+    times.push((
+        "render".to_string(),
+        PassTime {
+            ms: median(walls),
+            fuel: calls[0].fuel,
+        },
+    ));
+    for call in calls {
+        call.into_result()?;
+    }
+    Ok((spans, times))
+}
+
+/// A span's wall time in wasmi (median over renders) and its fuel.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PassTime {
+    ms: f64,
+    fuel: u64,
+}
+
+impl PassTime {
+    /// "ms / ns a fuel unit".
+    fn cell(&self) -> String {
+        let per_fuel = self.ms * 1e6 / self.fuel.max(1) as f64;
+        format!("{:.1} / {per_fuel:.1}", self.ms)
+    }
 }
 
 /// Fuel per probe span of the first render on a fresh `fuel-probe` plugin,
@@ -579,7 +671,11 @@ pub(super) fn first_call_fuel(
     let args = render_args(&format_name, bytes, options);
     let lazy = WasmPlugin::load(probe)?.call("render", &args)?;
     let eager = WasmPlugin::load_eager(probe)?.call("render", &args)?;
-    let mut spans = eager.spans.clone();
+    let mut spans: Vec<(String, u64)> = eager
+        .spans
+        .iter()
+        .map(|s| (s.name.clone(), s.fuel))
+        .collect();
     spans.push((
         "translation".to_string(),
         lazy.fuel.saturating_sub(eager.fuel),
@@ -595,11 +691,13 @@ pub(super) fn first_call_fuel(
 }
 
 /// A per-pass table after `intro` (its heading and prose): one row per
-/// case, one column per span in order of first appearance, in Mfuel.
-pub(super) fn pass_table(
+/// case, one column per span in order of first appearance, each cell
+/// written by `cell` ([`mfuel`] for fuel).
+pub(super) fn pass_table<T>(
     intro: &str,
     first_column: &str,
-    rows: &[(String, Vec<(String, u64)>)],
+    rows: &[(String, Vec<(String, T)>)],
+    cell: impl Fn(&T) -> String,
 ) -> String {
     let mut names: Vec<&str> = Vec::new();
     for (_, spans) in rows {
@@ -620,7 +718,7 @@ pub(super) fn pass_table(
         s.push_str(&format!("| {case} |"));
         for n in &names {
             match spans.iter().find(|(m, _)| m == n) {
-                Some((_, f)) => s.push_str(&format!(" {} |", mfuel(*f))),
+                Some((_, v)) => s.push_str(&format!(" {} |", cell(v))),
                 None => s.push_str(" |"),
             }
         }
@@ -633,12 +731,38 @@ pub(super) fn mfuel(fuel: u64) -> String {
     format!("{:.1}", fuel as f64 / 1e6)
 }
 
+/// Loads of the plugin timed for [`PluginLoad::ms`].
+const LOAD_RUNS: usize = 11;
+
+/// The plugin the wasm columns ran and what loading it takes.
+struct PluginLoad<'a> {
+    path: &'a Path,
+    bytes: usize,
+    /// Median wall time of [`WasmPlugin::load`]: wasmi parses the module
+    /// and validates every function body (translation waits for each
+    /// function's first call), then instantiates it. Typst does the same
+    /// once per process, before the first call.
+    ms: f64,
+    runs: usize,
+}
+
+fn load_ms(wasm: &[u8], runs: usize) -> Result<f64> {
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        let plugin = WasmPlugin::load(wasm)?;
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        drop(plugin);
+    }
+    Ok(median(times))
+}
+
 fn table(
     rows: &[Row],
     runs: usize,
     heavy_runs: usize,
     threads: usize,
-    wasm: Option<&Path>,
+    wasm: Option<PluginLoad>,
 ) -> String {
     let mut s = String::new();
     s.push_str("# maquette bench\n\n");
@@ -648,9 +772,12 @@ fn table(
          (frame build included); parse timed separately on one thread.\n"
     ));
     match wasm {
-        Some(path) => s.push_str(&format!(
-            "Wasm: `{}` in wasmi 0.51, the engine Typst 0.14.2 runs plugins in, one fresh instance \
-             per case. Fuel in millions: wasmi 0.51 charges per instruction of its register-based \
+        Some(load) => s.push_str(&format!(
+            "Wasm: `{}` ({:.0} KB) in wasmi 0.51, the engine Typst 0.14.2 runs plugins in, one fresh instance \
+             per case. Loading it takes {:.1} ms (median of {} loads: wasmi validates every \
+             function body up front, as Typst's configuration does, and translates each on its first \
+             call); Typst loads a plugin once per process, before the first call, so a document \
+             compiled in a new process waits for that and the *1st call ms* below. Fuel in millions: wasmi 0.51 charges per instruction of its register-based \
              code (several Wasm operators fuse into one) and per 64 bytes moved by bulk memory \
              operations. *1st call*: the first render on the \
              instance, which also pays wasmi's lazy translation of the functions it reaches; \
@@ -662,7 +789,10 @@ fn table(
              parse+render minus `info` (parse + measurements: `minus info`, an estimate slightly \
              low by the cost of the measurements), and *render ms* its median wall time. *MiB*: linear memory after all calls (the peak). \
              *= native*: pixels that differ from the native render.\n\n",
-            path.display()
+            load.path.display(),
+            load.bytes as f64 / 1000.0,
+            load.ms,
+            load.runs,
         )),
         None => s.push_str("Wasm: not measured (no plugin built).\n\n"),
     }
@@ -786,4 +916,47 @@ fn targets(rows: &[Row]) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pass_tables_put_each_span_in_its_column_in_order_of_first_appearance() {
+        let rows = vec![
+            (
+                "a".to_string(),
+                vec![
+                    ("raster".to_string(), 2_000_000u64),
+                    ("shade".to_string(), 4_500_000),
+                ],
+            ),
+            (
+                "b".to_string(),
+                vec![
+                    ("shade".to_string(), 1_000_000),
+                    ("fxaa".to_string(), 2_250_000),
+                ],
+            ),
+        ];
+        let table = pass_table("intro\n", "case", &rows, |f| mfuel(*f));
+        assert_eq!(
+            table,
+            "intro\n| case | raster | shade | fxaa |\n|---|---:|---:|---:|\n\
+             | a | 2.0 | 4.5 | |\n| b | | 1.0 | 2.2 |\n"
+        );
+    }
+
+    #[test]
+    fn a_pass_time_reads_as_milliseconds_and_nanoseconds_per_fuel() {
+        // 39.2 ms over 4.49 M fuel: 8.73 ns a unit.
+        let t = PassTime {
+            ms: 39.2,
+            fuel: 4_490_000,
+        };
+        assert_eq!(t.cell(), "39.2 / 8.7");
+        // No fuel (a span that did nothing) does not divide by zero.
+        assert_eq!(PassTime { ms: 0.0, fuel: 0 }.cell(), "0.0 / 0.0");
+    }
 }
