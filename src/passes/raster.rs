@@ -19,6 +19,7 @@ use glam::{Mat4, Vec4};
 
 use crate::geometry::Mesh;
 use crate::graph::{Format, FrameSize, Graph, PlaneId, Scope};
+use crate::simd::U4;
 
 /// No triangle covers the sample.
 pub const NONE: u32 = u32::MAX;
@@ -31,12 +32,76 @@ pub fn sixteen_uncovered(ids: &[u32], at: usize) -> bool {
     let Some(ids) = ids.get(at..at + 16) else {
         return false;
     };
-    let q = |j: usize| <&[u32; 4]>::try_from(&ids[j..j + 4]).map(crate::simd::U4::load);
+    let q = |j: usize| <&[u32; 4]>::try_from(&ids[j..j + 4]).map(U4::load);
     match (q(0), q(4), q(8), q(12)) {
         (Ok(a), Ok(b), Ok(c), Ok(d)) => !a.and(b).and(c).and(d).not().any(),
         _ => false,
     }
 }
+/// Where the run of background samples (`NONE`) starting at `x` ends, in
+/// one row of the id plane: sixteen ids a test (their AND is all ones only
+/// if all are `NONE`), then [`run_end`]'s four. The long runs are the
+/// background inside tiles the model touches (four ids a test in
+/// `run_end` before: bunny render of a cached model 500² 12.216 → 12.187 M
+/// wasm fuel, 2000² 95.43 → 95.36 M).
+#[inline(always)]
+pub fn background_end(row: &[u32], x: usize) -> usize {
+    let mut end = x + 1;
+    while sixteen_uncovered(row, end) {
+        end += 16;
+    }
+    run_end(row, end - 1)
+}
+
+/// Where the run of samples starting at `x` that show the same
+/// sub-triangle ends (exclusive), in one row of the id plane. Four ids a
+/// test in lanes, the rest one at a time (all one at a time: bunny `shade`
+/// 500² 9.4 M fuel against 9.2, aa 4 80.4 against 75.2, 2000² 82.5
+/// against 79.4; the long runs are the background inside tiles the model
+/// touches).
+#[inline(always)]
+pub fn run_end(row: &[u32], x: usize) -> usize {
+    let id = row[x];
+    let want = U4::splat(id);
+    let mut end = x + 1;
+    while let Some(Ok(four)) = row.get(end..end + 4).map(<&[u32; 4]>::try_from) {
+        let same = U4::load(four).eq(want).bitmask();
+        if same != 0b1111 {
+            return end + same.trailing_ones() as usize;
+        }
+        end += 4;
+    }
+    while end < row.len() && row[end] == id {
+        end += 1;
+    }
+    end
+}
+
+/// A sub-triangle's original edges along one row ([`Setup::edge_bands`]).
+#[derive(Debug, Default)]
+pub struct EdgeBands {
+    /// The edges near some column: e at column 0, its step a column, and
+    /// the divisor that makes it a distance in samples.
+    edges: [(i64, i64, f32); 3],
+    count: usize,
+    /// The columns near an edge, in order, not overlapping.
+    pub ranges: smallvec::SmallVec<[std::ops::Range<usize>; 3]>,
+}
+
+impl EdgeBands {
+    /// [`Setup::edge_distance`] at column `c`, bit for bit, where it is
+    /// below the bands' reach; otherwise no nearer than the reach.
+    #[inline(always)]
+    pub fn distance(&self, c: usize) -> f32 {
+        let mut best = f32::INFINITY;
+        for &(e0, step, den) in &self.edges[..self.count] {
+            let e = (e0 + step * c as i64) as f32;
+            best = best.min(e.abs() / den);
+        }
+        best
+    }
+}
+
 /// Set in a sub-triangle's `source` when the original triangle's wound
 /// normal faces away from the viewer (the shader flips it).
 pub const BACK_FACING: u32 = 1 << 31;
@@ -48,7 +113,7 @@ pub const SWAPPED: u32 = u32::MAX - 1;
 
 /// Sub-sample precision: 8 bits (1/256 sample).
 const SUBPIXEL_BITS: u32 = 8;
-const ONE: i64 = 1 << SUBPIXEL_BITS;
+pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// The guard band: geometry is clipped to |x|, |y| ≤ GUARD·w, which keeps
 /// fixed-point coordinates (and edge-function products) far inside i64.
 const GUARD: f32 = 2.0;
@@ -619,6 +684,74 @@ impl Setup {
             }
         }
         best
+    }
+
+    /// The original edges of sub-triangle `i` along the columns `cols` of
+    /// one row, and the columns whose sample centres may lie within `reach`
+    /// samples of one of them: a superset of those where
+    /// [`Setup::edge_distance`] is below `reach`. `sx0`, `sy`: the
+    /// fixed-point centre of column 0 and the row. Each edge function is
+    /// linear along the row, so its band is one range solved for, not
+    /// tested sample by sample: a stroke costs its line's samples, not its
+    /// triangle's.
+    pub fn edge_bands(
+        &self,
+        i: usize,
+        sx0: i64,
+        sy: i64,
+        cols: std::ops::Range<usize>,
+        reach: f32,
+    ) -> EdgeBands {
+        let mut bands = EdgeBands::default();
+        if cols.is_empty() {
+            return bands;
+        }
+        let (x, y) = (self.xs[i], self.ys[i]);
+        let mask = self.edge_mask[i];
+        let (first, last) = (cols.start as f64, (cols.end - 1) as f64);
+        let mut spans = [(0usize, 0usize); 3];
+        let mut n = 0;
+        for k in 0..3 {
+            if mask & (1 << k) == 0 {
+                continue;
+            }
+            let (ax, ay) = (x[k] as i64, y[k] as i64);
+            let (dx, dy) = (x[(k + 1) % 3] as i64 - ax, y[(k + 1) % 3] as i64 - ay);
+            // As edge_distance: e(c) = e0 − dy·ONE·c, distance |e| / (len·ONE).
+            let len = ((dx * dx + dy * dy) as f32).sqrt();
+            if !(len > 0.0) {
+                continue;
+            }
+            let e0 = dx * (sy - ay) - dy * (sx0 - ax);
+            let den = len * ONE as f32;
+            // |e| < reach·den, with room for the f32 rounding of e and den.
+            let limit = (reach as f64 * den as f64) * (1.0 + 1e-5) + 1.0;
+            let (lo, hi) = if dy == 0 {
+                if (e0 as f64).abs() >= limit {
+                    continue;
+                }
+                (first, last)
+            } else {
+                let step = (dy * ONE) as f64;
+                let (a, b) = ((e0 as f64 - limit) / step, (e0 as f64 + limit) / step);
+                (a.min(b).floor().max(first), a.max(b).ceil().min(last))
+            };
+            if lo <= hi {
+                bands.edges[bands.count] = (e0, -dy * ONE, den);
+                bands.count += 1;
+                spans[n] = (lo as usize, hi as usize + 1);
+                n += 1;
+            }
+        }
+        let spans = &mut spans[..n];
+        spans.sort_unstable();
+        for &(lo, hi) in spans.iter() {
+            match bands.ranges.last_mut() {
+                Some(r) if lo <= r.end => r.end = r.end.max(hi),
+                _ => bands.ranges.push(lo..hi),
+            }
+        }
+        bands
     }
 
     /// Perspective-correct barycentric coordinates of sample-space point
@@ -1296,6 +1429,70 @@ mod tests {
             }
         }
         (setup, img)
+    }
+
+    #[test]
+    fn edge_bands_hold_every_sample_near_an_edge_and_its_distance() {
+        // Random triangles (some with a horizontal or a degenerate edge,
+        // some edges not original) against edge_distance, column by column.
+        let mut seed = 0x2545_f491_u64;
+        let mut next = |m: i64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) as i64).rem_euclid(m)
+        };
+        let mut setup = Setup::default();
+        for t in 0..300 {
+            let mut xs = [0i32; 3].map(|_| next(64 * 256) as i32);
+            let mut ys = [0i32; 3].map(|_| next(64 * 256) as i32);
+            match t % 5 {
+                0 => ys[1] = ys[0],
+                1 => (xs[2], ys[2]) = (xs[1], ys[1]),
+                _ => {}
+            }
+            setup.xs.push(xs);
+            setup.ys.push(ys);
+            setup.edge_mask.push(if t % 4 == 3 { 0b101 } else { 0b111 });
+        }
+        let mut inside = 0;
+        for i in 0..setup.xs.len() {
+            for &reach in &[0.55f32, 1.0, 1.5, 3.25] {
+                let y = next(64) as i64;
+                let sy = y * ONE + ONE / 2;
+                let (a, b) = (next(64) as usize, next(64) as usize);
+                let cols = a.min(b)..a.max(b) + 1;
+                let sx0 = ONE / 2;
+                let bands = setup.edge_bands(i, sx0, sy, cols.clone(), reach);
+                let r = &bands.ranges;
+                for w in r.windows(2) {
+                    assert!(w[0].end < w[1].start, "{r:?}");
+                }
+                assert!(r.iter().all(|b| b.start >= cols.start && b.end <= cols.end && !b.is_empty()));
+                for c in cols.clone() {
+                    let d = setup.edge_distance(i, sx0 + c as i64 * ONE, sy);
+                    let listed = r.iter().any(|b| b.contains(&c));
+                    if d < reach {
+                        inside += 1;
+                        assert!(listed, "triangle {i} column {c}: {d} < {reach} but not in {r:?}");
+                        assert_eq!(bands.distance(c).to_bits(), d.to_bits());
+                    } else if listed {
+                        assert!(bands.distance(c) >= reach);
+                    }
+                }
+            }
+        }
+        assert!(inside > 1000, "{inside}");
+        // Far from the edges, nothing: a wide triangle's row through its
+        // middle lists only the samples by its two slanted edges.
+        let wide = Setup {
+            xs: vec![[0, 200 * 256, 100 * 256]],
+            ys: vec![[0, 0, 200 * 256]],
+            edge_mask: vec![0b111],
+            ..Setup::default()
+        };
+        let bands = wide.edge_bands(0, ONE / 2, 100 * ONE + ONE / 2, 0..200, 1.5);
+        let listed: usize = bands.ranges.iter().map(|b| b.len()).sum();
+        assert_eq!(bands.ranges.len(), 2, "{:?}", bands.ranges);
+        assert!(listed <= 10, "{:?}", bands.ranges);
     }
 
     #[test]

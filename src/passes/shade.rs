@@ -22,13 +22,13 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use super::raster::{sixteen_uncovered, Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
+use super::raster::{background_end, run_end, Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::lighting::{
     unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
 };
 use crate::shading::{Lighting, Material, Surface};
-use crate::simd::{self, F4, U4};
+use crate::simd::{self, F4};
 
 /// Declare the shade pass: lights the samples of `tri`.
 pub fn add<'a>(
@@ -1033,45 +1033,6 @@ fn store_first(c: [F4; 3], r: &mut [f32], g: &mut [f32], b: &mut [f32], at: usiz
             *o = *v;
         }
     }
-}
-
-/// Where the run of background samples (`NONE`) starting at `x` ends, in
-/// one row of the id plane: sixteen ids a test (their AND is all ones only
-/// if all are `NONE`), then [`run_end`]'s four. The long runs are the
-/// background inside tiles the model touches (four ids a test in
-/// `run_end` before: bunny render of a cached model 500² 12.216 → 12.187 M
-/// wasm fuel, 2000² 95.43 → 95.36 M).
-#[inline(always)]
-fn background_end(row: &[u32], x: usize) -> usize {
-    let mut end = x + 1;
-    while sixteen_uncovered(row, end) {
-        end += 16;
-    }
-    run_end(row, end - 1)
-}
-
-/// Where the run of samples starting at `x` that show the same
-/// sub-triangle ends (exclusive), in one row of the id plane. Four ids a
-/// test in lanes, the rest one at a time (all one at a time: bunny `shade`
-/// 500² 9.4 M fuel against 9.2, aa 4 80.4 against 75.2, 2000² 82.5
-/// against 79.4; the long runs are the background inside tiles the model
-/// touches).
-#[inline(always)]
-fn run_end(row: &[u32], x: usize) -> usize {
-    let id = row[x];
-    let want = U4::splat(id);
-    let mut end = x + 1;
-    while let Some(Ok(four)) = row.get(end..end + 4).map(<&[u32; 4]>::try_from) {
-        let same = U4::load(four).eq(want).bitmask();
-        if same != 0b1111 {
-            return end + same.trailing_ones() as usize;
-        }
-        end += 4;
-    }
-    while end < row.len() && row[end] == id {
-        end += 1;
-    }
-    end
 }
 
 #[cfg(test)]

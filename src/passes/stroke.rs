@@ -8,11 +8,14 @@
 //! an edge shared by two triangles gets half its width from each side; an
 //! edge between a stroked and an unstroked group gets only the stroked
 //! half. Coverage is the box-filtered width (see [`line_coverage`]), so
-//! supersampling smooths the lines.
+//! supersampling smooths the lines. Only the samples in the bands around a
+//! run's edges are measured ([`Setup::edge_bands`]), the rest copied in
+//! bulk: the cube of the reference's stroke example 55.7 → 17.2 M wasm fuel
+//! (13.0 M without the stroke), its crankshaft example 661 → 485 M.
 
 use std::sync::Arc;
 
-use super::raster::{Setup, BACK_FACING, NONE};
+use super::raster::{background_end, run_end, Setup, BACK_FACING, NONE, ONE};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 
 /// An edge line: colour in the lighting space, width in output pixels.
@@ -83,33 +86,42 @@ pub fn add(
         }
         let (tw, th) = t.sample_size();
         let (ox, oy) = t.sample_origin();
+        let n = (tw * th) as usize;
         let ids = ctx.inputs[0].u32(0);
         let src = &ctx.inputs[1];
         let mut out = ctx.outputs[0].f32_channels_mut();
+        // The surface as it is, in bulk (wasmi charges a unit per 64 bytes
+        // copied); then only the samples near a stroked edge are blended.
+        for (k, o) in out.iter_mut().enumerate() {
+            o[..n].copy_from_slice(&src.f32(k)[..n]);
+        }
         let scale = 0.5 * t.factor as f32;
-        let one = 256i64;
-        for y in 0..th {
-            for x in 0..tw {
-                let i = (y * tw + x) as usize;
-                let id = ids[i];
-                if id == NONE {
+        let sx0 = ox as i64 * ONE + ONE / 2;
+        for y in 0..th as usize {
+            let row = &ids[y * tw as usize..(y + 1) * tw as usize];
+            let sy = (oy as i64 + y as i64) * ONE + ONE / 2;
+            let mut x = 0;
+            while x < row.len() {
+                if row[x] == NONE {
+                    x = background_end(row, x);
                     continue;
                 }
-                let mut c = [src.f32(0)[i], src.f32(1)[i], src.f32(2)[i]];
+                let id = row[x];
+                let end = run_end(row, x);
                 if let Some(line) = params.line_of(&setup, id) {
-                    let sx = (ox + x) as i64 * one + one / 2;
-                    let sy = (oy + y) as i64 * one + one / 2;
-                    let d = setup.edge_distance(id as usize, sx, sy);
-                    let cover = line_coverage(d, line.width * scale);
-                    if cover > 0.0 {
-                        for k in 0..3 {
-                            c[k] += (line.color[k] - c[k]) * cover;
+                    let half = line.width * scale;
+                    let bands = setup.edge_bands(id as usize, sx0, sy, x..end, half + 0.5);
+                    for c in bands.ranges.iter().cloned().flatten() {
+                        let cover = line_coverage(bands.distance(c), half);
+                        if cover > 0.0 {
+                            let i = y * tw as usize + c;
+                            for (k, o) in out.iter_mut().enumerate() {
+                                o[i] += (line.color[k] - o[i]) * cover;
+                            }
                         }
                     }
                 }
-                for k in 0..3 {
-                    out[k][i] = c[k];
-                }
+                x = end;
             }
         }
         Ok(())
