@@ -26,6 +26,7 @@ use std::sync::Arc;
 use super::raster::{Setup, NONE};
 use super::stroke::{line_coverage, Line};
 use crate::graph::{Format, Graph, PlaneId, Scope};
+use crate::simd::{F4, U4};
 
 /// What the lines are drawn over: the solid render.
 #[derive(Clone, Copy, Debug)]
@@ -77,35 +78,120 @@ pub fn add(graph: &mut Graph, setup: Arc<Setup>, under: Option<Under>, line: Lin
         let [r, g, b, a] = &mut out[..] else {
             crate::bail!("wireframe: expected 4 channels")
         };
-        for s in 0..n {
-            let (ur, ug, ub, ua) = match depth_test {
-                None => (0.0, 0.0, 0.0, 0.0),
-                Some((ids, _)) => {
-                    let c = &ctx.inputs[2];
-                    if four {
-                        (c.f32(0)[s], c.f32(1)[s], c.f32(2)[s], c.f32(3)[s])
-                    } else if ids[s] == NONE {
-                        (0.0, 0.0, 0.0, 0.0)
-                    } else {
-                        (
-                            c.f32(0)[s].clamp(0.0, 1.0),
-                            c.f32(1)[s].clamp(0.0, 1.0),
-                            c.f32(2)[s].clamp(0.0, 1.0),
-                            1.0,
-                        )
-                    }
-                }
-            };
-            let k = cov[s];
-            let rest = 1.0 - k;
-            r[s] = line.color[0] * k + ur * rest;
-            g[s] = line.color[1] * k + ug * rest;
-            b[s] = line.color[2] * k + ub * rest;
-            a[s] = k + ua * rest;
+        let out = [&mut r[..n], &mut g[..n], &mut b[..n], &mut a[..n]];
+        let c = under.map(|_| &ctx.inputs[2]);
+        match (depth_test, c) {
+            (Some((ids, _)), Some(c)) if !four => {
+                let rgb = [0, 1, 2].map(|k| &c.f32(k)[..n]);
+                over(line.color, cov, out, &Opaque(&ids[..n], rgb));
+            }
+            (_, Some(c)) => {
+                let rgba = [0, 1, 2, 3].map(|k| &c.f32(k)[..n]);
+                over(line.color, cov, out, &Premultiplied(rgba));
+            }
+            _ => over(line.color, cov, out, &Nothing),
         }
         Ok(())
     });
     out
+}
+
+/// What the lines are drawn over, as premultiplied RGBA samples.
+trait Surface {
+    /// Samples `s..s + 4`, lanes = samples.
+    fn four(&self, s: usize) -> [F4; 4];
+    /// Sample `s`.
+    fn one(&self, s: usize) -> [f32; 4];
+}
+
+/// Lines alone (`mode: "wireframe"`).
+struct Nothing;
+
+/// The opaque solid: `raster.tri` and the shaded colour, clamped.
+struct Opaque<'a>(&'a [u32], [&'a [f32]; 3]);
+
+/// A premultiplied colour (`transparency.color`).
+struct Premultiplied<'a>([&'a [f32]; 4]);
+
+/// Samples `s..s + 4` of a plane (`s + 4` within it).
+#[inline(always)]
+fn four_of<T: Copy>(plane: &[T], s: usize) -> [T; 4] {
+    let q = &plane[s..s + 4];
+    [q[0], q[1], q[2], q[3]]
+}
+
+impl Surface for Nothing {
+    #[inline(always)]
+    fn four(&self, _: usize) -> [F4; 4] {
+        [F4::splat(0.0); 4]
+    }
+    #[inline(always)]
+    fn one(&self, _: usize) -> [f32; 4] {
+        [0.0; 4]
+    }
+}
+
+impl Surface for Opaque<'_> {
+    #[inline(always)]
+    fn four(&self, s: usize) -> [F4; 4] {
+        let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
+        let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+        let chan = |p: &[f32]| covered.select_f(F4::load(&four_of(p, s)).max(zero).min(one), zero);
+        [chan(self.1[0]), chan(self.1[1]), chan(self.1[2]), covered.select_f(one, zero)]
+    }
+    #[inline(always)]
+    fn one(&self, s: usize) -> [f32; 4] {
+        if self.0[s] == NONE {
+            return [0.0; 4];
+        }
+        let [r, g, b] = self.1.map(|p| p[s].clamp(0.0, 1.0));
+        [r, g, b, 1.0]
+    }
+}
+
+impl Surface for Premultiplied<'_> {
+    #[inline(always)]
+    fn four(&self, s: usize) -> [F4; 4] {
+        self.0.map(|p| F4::load(&four_of(p, s)))
+    }
+    #[inline(always)]
+    fn one(&self, s: usize) -> [f32; 4] {
+        self.0.map(|p| p[s])
+    }
+}
+
+/// The lines (`color`, coverage `cov`) over `under`, premultiplied, into
+/// `out`, four samples at a time: the same operations as one at a time, so
+/// the same bits. The one-at-a-time loop, with the surface's kind tested
+/// per sample, was 100 fuel a sample: the teapot of the reference's
+/// solid+wireframe example 311.7 → 165.9 M wasm fuel.
+#[inline(always)]
+fn over(color: [f32; 3], cov: &[f32], out: [&mut [f32]; 4], under: &impl Surface) {
+    let n = cov.len();
+    let lanes = n / 4 * 4;
+    let [r, g, b, a] = out;
+    let (one, line) = (F4::splat(1.0), color.map(F4::splat));
+    for s in (0..lanes).step_by(4) {
+        let k = F4::load(&four_of(cov, s));
+        let rest = one.sub(k);
+        let [ur, ug, ub, ua] = under.four(s);
+        let mix = |l: F4, u: F4| l.mul(k).add(u.mul(rest));
+        let planes = [&mut *r, &mut *g, &mut *b, &mut *a];
+        let values = [mix(line[0], ur), mix(line[1], ug), mix(line[2], ub), k.add(ua.mul(rest))];
+        for (plane, v) in planes.into_iter().zip(values) {
+            if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[s..s + 4]) {
+                v.store(d);
+            }
+        }
+    }
+    for s in lanes..n {
+        let (k, [ur, ug, ub, ua]) = (cov[s], under.one(s));
+        let rest = 1.0 - k;
+        r[s] = color[0] * k + ur * rest;
+        g[s] = color[1] * k + ug * rest;
+        b[s] = color[2] * k + ub * rest;
+        a[s] = k + ua * rest;
+    }
 }
 
 /// The lines' coverage of each sample of tile `tile` (`rect` = x, y, w, h in
