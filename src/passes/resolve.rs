@@ -538,29 +538,83 @@ pub fn add_premultiplied(
             rows.blank(t.h as usize);
             return Ok(());
         }
+        let w = t.w as usize;
         for py in 0..t.h as usize {
             let (px_row, mut lum) = rows.row(py);
-            for px in 0..t.w as usize {
-                let (mut cr, mut cg, mut cb, mut ca) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-                for sy in 0..f {
-                    let base = (py * f + sy) * sw + px * f;
-                    for i in base..base + f {
-                        cr += r[i];
-                        cg += g[i];
-                        cb += b[i];
-                        ca += a[i];
-                    }
-                }
+            let mut finish = |px: usize, [cr, cg, cb, ca]: [f32; 4]| {
                 let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, (ca * k).min(1.0));
                 if !(ca <= 0.0) {
                     let p = params.over_background([cr, cg, cb, ca], encode);
                     put(px_row, &mut lum, px, p);
+                }
+            };
+            // A loop for each factor, so none tests it a pixel.
+            match f {
+                1 => {
+                    let at = py * sw;
+                    let (r, g, b, a) = (&r[at..at + w], &g[at..at + w], &b[at..at + w], &a[at..at + w]);
+                    for p0 in (0..w).step_by(4) {
+                        // Four pixels nothing covers (alpha +0) left as the background with one test.
+                        if let Some(Ok(q)) = a.get(p0..p0 + 4).map(<&[f32; 4]>::try_from) {
+                            if !F4::load(q).bits().eq(U4::splat(0)).not().any() {
+                                continue;
+                            }
+                        }
+                        for px in p0..(p0 + 4).min(w) {
+                            finish(px, [r[px], g[px], b[px], a[px]]);
+                        }
+                    }
+                }
+                4 => {
+                    for px in 0..w {
+                        finish(px, premultiplied_sum4([r, g, b, a], py * 4 * sw + px * 4, sw));
+                    }
+                }
+                _ => {
+                    for px in 0..w {
+                        finish(px, premultiplied_sum(f, [r, g, b, a], py * f * sw + px * f, sw));
+                    }
                 }
             }
         }
         Ok(())
     });
     resolved
+}
+
+/// The sums of one pixel's `f` × `f` premultiplied samples from `base`,
+/// rows `stride` apart, row by row.
+#[inline(always)]
+fn premultiplied_sum(f: usize, [r, g, b, a]: [&[f32]; 4], base: usize, stride: usize) -> [f32; 4] {
+    let (mut cr, mut cg, mut cb, mut ca) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+    for sy in 0..f {
+        let at = base + sy * stride;
+        for i in at..at + f {
+            cr += r[i];
+            cg += g[i];
+            cb += b[i];
+            ca += a[i];
+        }
+    }
+    [cr, cg, cb, ca]
+}
+
+/// [`premultiplied_sum`] of 4 × 4 samples, a sample column in each lane:
+/// the four rows added, then the four columns. Another order of the same
+/// sixteen additions, so a last bit may differ from the one-by-one sum;
+/// no lane shuffle (`i8x16.shuffle` is a byte loop in wasmi). The reference's
+/// crankshaft example: resolve 83.5 → 27.3 M wasm fuel (one pixel of
+/// its 250,000 one code apart).
+#[inline(always)]
+fn premultiplied_sum4(chans: [&[f32]; 4], base: usize, stride: usize) -> [f32; 4] {
+    chans.map(|c| {
+        let row = |sy: usize| {
+            let at = base + sy * stride;
+            <&[f32; 4]>::try_from(&c[at..at + 4]).map_or(F4::splat(0.0), F4::load)
+        };
+        let [a, b, c, d] = row(0).add(row(1)).add(row(2).add(row(3))).lanes();
+        (a + b) + (c + d)
+    })
 }
 
 /// Fill `row` (whole RGBA8 pixels) with `px`: one pixel written, then the
