@@ -27,6 +27,7 @@ use super::stroke::{line_coverage, StrokeParams};
 use super::tonemap::TonemapParams;
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::{Lighting, Surface};
+use crate::simd::{F4, U4};
 
 /// Declare the transparency pass over the opaque `raster` result and its colour.
 pub fn add<'a>(
@@ -99,16 +100,8 @@ pub fn composite_tile(
     let n = (tw * th) as usize;
     let (ids, depth, under) = opaque;
     let [r, g, b, a] = out;
-    for s in 0..n {
-        if ids[s] == NONE {
-            (r[s], g[s], b[s], a[s]) = (0.0, 0.0, 0.0, 0.0);
-        } else {
-            r[s] = under[0][s].clamp(0.0, 1.0);
-            g[s] = under[1][s].clamp(0.0, 1.0);
-            b[s] = under[2][s].clamp(0.0, 1.0);
-            a[s] = 1.0;
-        }
-    }
+    let under = under.map(|p| &p[..n]);
+    store_layer(&OpaqueLayer(&ids[..n], under), [&mut r[..n], &mut g[..n], &mut b[..n], &mut a[..n]]);
     let bin = setup.translucent_bin_of(tile);
     if bin.is_empty() {
         return;
@@ -191,6 +184,89 @@ pub fn composite_tile(
             ca = alpha + ca * rest;
         }
         (r[s], g[s], b[s], a[s]) = (cr, cg, cb, ca);
+    }
+}
+
+/// Premultiplied RGBA samples something is drawn over: the opaque solid,
+/// a premultiplied plane, or nothing. Lanes = samples.
+pub trait Layer {
+    /// Samples `s..s + 4`, lanes = samples.
+    fn four(&self, s: usize) -> [F4; 4];
+    /// Sample `s`.
+    fn one(&self, s: usize) -> [f32; 4];
+}
+
+/// Nothing: lines alone (`mode: "wireframe"`).
+pub struct NoLayer;
+
+/// The opaque solid: `raster.tri` and the shaded colour, clamped.
+pub struct OpaqueLayer<'a>(pub &'a [u32], pub [&'a [f32]; 3]);
+
+/// A premultiplied colour (`transparency.color`).
+pub struct PremultipliedLayer<'a>(pub [&'a [f32]; 4]);
+
+/// Samples `s..s + 4` of a plane (`s + 4` within it).
+#[inline(always)]
+pub fn four_of<T: Copy>(plane: &[T], s: usize) -> [T; 4] {
+    let q = &plane[s..s + 4];
+    [q[0], q[1], q[2], q[3]]
+}
+
+impl Layer for NoLayer {
+    #[inline(always)]
+    fn four(&self, _: usize) -> [F4; 4] {
+        [F4::splat(0.0); 4]
+    }
+    #[inline(always)]
+    fn one(&self, _: usize) -> [f32; 4] {
+        [0.0; 4]
+    }
+}
+
+impl Layer for OpaqueLayer<'_> {
+    #[inline(always)]
+    fn four(&self, s: usize) -> [F4; 4] {
+        let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
+        let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
+        let chan = |p: &[f32]| covered.select_f(F4::load(&four_of(p, s)).max(zero).min(one), zero);
+        [chan(self.1[0]), chan(self.1[1]), chan(self.1[2]), covered.select_f(one, zero)]
+    }
+    #[inline(always)]
+    fn one(&self, s: usize) -> [f32; 4] {
+        if self.0[s] == NONE {
+            return [0.0; 4];
+        }
+        let [r, g, b] = self.1.map(|p| p[s].clamp(0.0, 1.0));
+        [r, g, b, 1.0]
+    }
+}
+
+impl Layer for PremultipliedLayer<'_> {
+    #[inline(always)]
+    fn four(&self, s: usize) -> [F4; 4] {
+        self.0.map(|p| F4::load(&four_of(p, s)))
+    }
+    #[inline(always)]
+    fn one(&self, s: usize) -> [f32; 4] {
+        self.0.map(|p| p[s])
+    }
+}
+
+/// `layer`'s samples into `out` (as many as its planes hold), four at a time.
+#[inline(always)]
+pub fn store_layer(layer: &impl Layer, out: [&mut [f32]; 4]) {
+    let n = out[0].len();
+    let lanes = n / 4 * 4;
+    let [r, g, b, a] = out;
+    for s in (0..lanes).step_by(4) {
+        for (plane, v) in [&mut *r, &mut *g, &mut *b, &mut *a].into_iter().zip(layer.four(s)) {
+            if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[s..s + 4]) {
+                v.store(d);
+            }
+        }
+    }
+    for s in lanes..n {
+        [r[s], g[s], b[s], a[s]] = layer.one(s);
     }
 }
 

@@ -26,7 +26,8 @@ use std::sync::Arc;
 use super::raster::{Setup, NONE};
 use super::stroke::{line_coverage, Line};
 use crate::graph::{Format, Graph, PlaneId, Scope};
-use crate::simd::{F4, U4};
+use super::transparency::{four_of, Layer, NoLayer, OpaqueLayer, PremultipliedLayer};
+use crate::simd::F4;
 
 /// What the lines are drawn over: the solid render.
 #[derive(Clone, Copy, Debug)]
@@ -83,81 +84,17 @@ pub fn add(graph: &mut Graph, setup: Arc<Setup>, under: Option<Under>, line: Lin
         match (depth_test, c) {
             (Some((ids, _)), Some(c)) if !four => {
                 let rgb = [0, 1, 2].map(|k| &c.f32(k)[..n]);
-                over(line.color, cov, out, &Opaque(&ids[..n], rgb));
+                over(line.color, cov, out, &OpaqueLayer(&ids[..n], rgb));
             }
             (_, Some(c)) => {
                 let rgba = [0, 1, 2, 3].map(|k| &c.f32(k)[..n]);
-                over(line.color, cov, out, &Premultiplied(rgba));
+                over(line.color, cov, out, &PremultipliedLayer(rgba));
             }
-            _ => over(line.color, cov, out, &Nothing),
+            _ => over(line.color, cov, out, &NoLayer),
         }
         Ok(())
     });
     out
-}
-
-/// What the lines are drawn over, as premultiplied RGBA samples.
-trait Surface {
-    /// Samples `s..s + 4`, lanes = samples.
-    fn four(&self, s: usize) -> [F4; 4];
-    /// Sample `s`.
-    fn one(&self, s: usize) -> [f32; 4];
-}
-
-/// Lines alone (`mode: "wireframe"`).
-struct Nothing;
-
-/// The opaque solid: `raster.tri` and the shaded colour, clamped.
-struct Opaque<'a>(&'a [u32], [&'a [f32]; 3]);
-
-/// A premultiplied colour (`transparency.color`).
-struct Premultiplied<'a>([&'a [f32]; 4]);
-
-/// Samples `s..s + 4` of a plane (`s + 4` within it).
-#[inline(always)]
-fn four_of<T: Copy>(plane: &[T], s: usize) -> [T; 4] {
-    let q = &plane[s..s + 4];
-    [q[0], q[1], q[2], q[3]]
-}
-
-impl Surface for Nothing {
-    #[inline(always)]
-    fn four(&self, _: usize) -> [F4; 4] {
-        [F4::splat(0.0); 4]
-    }
-    #[inline(always)]
-    fn one(&self, _: usize) -> [f32; 4] {
-        [0.0; 4]
-    }
-}
-
-impl Surface for Opaque<'_> {
-    #[inline(always)]
-    fn four(&self, s: usize) -> [F4; 4] {
-        let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
-        let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
-        let chan = |p: &[f32]| covered.select_f(F4::load(&four_of(p, s)).max(zero).min(one), zero);
-        [chan(self.1[0]), chan(self.1[1]), chan(self.1[2]), covered.select_f(one, zero)]
-    }
-    #[inline(always)]
-    fn one(&self, s: usize) -> [f32; 4] {
-        if self.0[s] == NONE {
-            return [0.0; 4];
-        }
-        let [r, g, b] = self.1.map(|p| p[s].clamp(0.0, 1.0));
-        [r, g, b, 1.0]
-    }
-}
-
-impl Surface for Premultiplied<'_> {
-    #[inline(always)]
-    fn four(&self, s: usize) -> [F4; 4] {
-        self.0.map(|p| F4::load(&four_of(p, s)))
-    }
-    #[inline(always)]
-    fn one(&self, s: usize) -> [f32; 4] {
-        self.0.map(|p| p[s])
-    }
 }
 
 /// The lines (`color`, coverage `cov`) over `under`, premultiplied, into
@@ -166,7 +103,7 @@ impl Surface for Premultiplied<'_> {
 /// per sample, was 100 fuel a sample: the teapot of the reference's
 /// solid+wireframe example 311.7 → 165.9 M wasm fuel.
 #[inline(always)]
-fn over(color: [f32; 3], cov: &[f32], out: [&mut [f32]; 4], under: &impl Surface) {
+fn over(color: [f32; 3], cov: &[f32], out: [&mut [f32]; 4], under: &impl Layer) {
     let n = cov.len();
     let lanes = n / 4 * 4;
     let [r, g, b, a] = out;
