@@ -1437,7 +1437,9 @@ mod tests {
         // some edges not original) against edge_distance, column by column.
         let mut seed = 0x2545_f491_u64;
         let mut next = |m: i64| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((seed >> 33) as i64).rem_euclid(m)
         };
         let mut setup = Setup::default();
@@ -1466,13 +1468,18 @@ mod tests {
                 for w in r.windows(2) {
                     assert!(w[0].end < w[1].start, "{r:?}");
                 }
-                assert!(r.iter().all(|b| b.start >= cols.start && b.end <= cols.end && !b.is_empty()));
+                assert!(r
+                    .iter()
+                    .all(|b| b.start >= cols.start && b.end <= cols.end && !b.is_empty()));
                 for c in cols.clone() {
                     let d = setup.edge_distance(i, sx0 + c as i64 * ONE, sy);
                     let listed = r.iter().any(|b| b.contains(&c));
                     if d < reach {
                         inside += 1;
-                        assert!(listed, "triangle {i} column {c}: {d} < {reach} but not in {r:?}");
+                        assert!(
+                            listed,
+                            "triangle {i} column {c}: {d} < {reach} but not in {r:?}"
+                        );
                         assert_eq!(bands.distance(c).to_bits(), d.to_bits());
                     } else if listed {
                         assert!(bands.distance(c) >= reach);

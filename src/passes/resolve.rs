@@ -552,7 +552,12 @@ pub fn add_premultiplied(
             match f {
                 1 => {
                     let at = py * sw;
-                    let (r, g, b, a) = (&r[at..at + w], &g[at..at + w], &b[at..at + w], &a[at..at + w]);
+                    let (r, g, b, a) = (
+                        &r[at..at + w],
+                        &g[at..at + w],
+                        &b[at..at + w],
+                        &a[at..at + w],
+                    );
                     for p0 in (0..w).step_by(4) {
                         // Four pixels nothing covers (alpha +0) left as the background with one test.
                         if let Some(Ok(q)) = a.get(p0..p0 + 4).map(<&[f32; 4]>::try_from) {
@@ -567,12 +572,18 @@ pub fn add_premultiplied(
                 }
                 4 => {
                     for px in 0..w {
-                        finish(px, premultiplied_sum4([r, g, b, a], py * 4 * sw + px * 4, sw));
+                        finish(
+                            px,
+                            premultiplied_sum4([r, g, b, a], py * 4 * sw + px * 4, sw),
+                        );
                     }
                 }
                 _ => {
                     for px in 0..w {
-                        finish(px, premultiplied_sum(f, [r, g, b, a], py * f * sw + px * f, sw));
+                        finish(
+                            px,
+                            premultiplied_sum(f, [r, g, b, a], py * f * sw + px * f, sw),
+                        );
                     }
                 }
             }

@@ -379,6 +379,160 @@ impl<'a> SampleShader<'a> {
     }
 }
 
+/// Lights runs of one sub-triangle along a row of a tile, for a pass that
+/// has them as spans, not in an id plane (the transparency pass's
+/// translucent fragments): on the lanes path when the lighting takes it,
+/// four samples at a time as the shade pass lights opaque ones, else
+/// sample by sample ([`SampleShader`]). The reference's crankshaft example
+/// (its pistons translucent, 317k fragments at 4 × 4 samples): render of
+/// a cached model 369.5 → 280.4 M wasm fuel, the x-ray skull 69.6 → 52.4 M
+/// (the 8-bit images as the per-sample path's but for a pixel or so a
+/// render, one code apart).
+pub struct RunShader<'a> {
+    setup: &'a Setup,
+    surface: &'a Surface<'a>,
+    /// The lanes' lights (the base colour folded in without the file's
+    /// colours) and the case's function, when the lanes path applies.
+    lanes: Option<(LaneLights, RunFn)>,
+    scalar: SampleShader<'a>,
+    /// The tile's first sample, and the last sub-triangle's quantities.
+    origin: (u32, u32),
+    tri: (u32, LaneTri),
+}
+
+/// A lanes case of [`RunShader::run`] (see [`run_case`]).
+type RunFn = fn(
+    &Setup,
+    &Surface,
+    &LaneRun,
+    (u32, u32),
+    &mut (u32, LaneTri),
+    u32,
+    usize,
+    std::ops::Range<usize>,
+    [&mut [f32]; 3],
+);
+
+impl<'a> RunShader<'a> {
+    /// For the tile whose first sample is `origin`.
+    pub fn new(
+        setup: &'a Setup,
+        surface: &'a Surface,
+        params: &'a Lighting,
+        origin: (u32, u32),
+    ) -> RunShader<'a> {
+        let colors = surface.colors.vertex.is_some() || surface.colors.face.is_some();
+        let lanes = LaneLights::of(params)
+            .filter(|_| surface.face_material.is_none())
+            .map(|lights| {
+                let lights = if colors {
+                    lights
+                } else {
+                    lights.with_base(params.base)
+                };
+                // Any light count and exponents: copies enough for fragments.
+                let case: RunFn = match (params.view_dir.is_none(), lights.points, colors) {
+                    (true, true, true) => run_case::<true, true, true>,
+                    (true, true, false) => run_case::<true, true, false>,
+                    (true, false, true) => run_case::<true, false, true>,
+                    (true, false, false) => run_case::<true, false, false>,
+                    (false, true, true) => run_case::<false, true, true>,
+                    (false, true, false) => run_case::<false, true, false>,
+                    (false, false, true) => run_case::<false, false, true>,
+                    (false, false, false) => run_case::<false, false, false>,
+                };
+                (lights, case)
+            });
+        RunShader {
+            setup,
+            surface,
+            lanes,
+            scalar: SampleShader::new(setup, surface, params),
+            origin,
+            tri: (NONE, LaneTri::default()),
+        }
+    }
+
+    /// The lit colours of sub-triangle `id` at the tile's samples `xs` of
+    /// row `y` into `out[.][xs]`; the planes must reach four samples past
+    /// `xs.end` (the last chunk stores whole).
+    pub fn run(&mut self, id: u32, y: usize, xs: std::ops::Range<usize>, out: [&mut [f32]; 3]) {
+        if xs.is_empty() {
+            return;
+        }
+        match &self.lanes {
+            Some((lights, case)) => {
+                let params = self.scalar.params;
+                let ctx = LaneRun {
+                    params,
+                    lights,
+                    eye: simd::splat3(params.eye),
+                    view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
+                };
+                case(
+                    self.setup,
+                    self.surface,
+                    &ctx,
+                    self.origin,
+                    &mut self.tri,
+                    id,
+                    y,
+                    xs,
+                    out,
+                );
+            }
+            None => {
+                let one = 256i64;
+                let sy = (self.origin.1 as i64 + y as i64) * one + one / 2;
+                let [r, g, b] = out;
+                for x in xs {
+                    let sx = (self.origin.0 as i64 + x as i64) * one + one / 2;
+                    [r[x], g[x], b[x]] = self.scalar.color(id, sx, sy);
+                }
+            }
+        }
+    }
+}
+
+/// [`RunShader::run`] on the lanes path for a perspective view or a
+/// parallel one, some point light or none, colours from the file or not.
+#[allow(clippy::too_many_arguments)]
+fn run_case<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
+    setup: &Setup,
+    surface: &Surface,
+    ctx: &LaneRun,
+    origin: (u32, u32),
+    tri: &mut (u32, LaneTri),
+    id: u32,
+    y: usize,
+    xs: std::ops::Range<usize>,
+    [r, g, b]: [&mut [f32]; 3],
+) {
+    if tri.0 != id {
+        *tri = (
+            id,
+            LaneTri::new::<PERSPECTIVE, COLORS, POINTS>(
+                setup,
+                surface,
+                ctx.params,
+                id as usize,
+                origin,
+            ),
+        );
+    }
+    let start = tri.1.at(xs.start, F4::splat(y as f32));
+    let reach = r.len().min(g.len()).min(b.len());
+    shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, 0, false>(
+        ctx,
+        &start,
+        &tri.1.step,
+        [r, g, b],
+        xs.start,
+        xs.end,
+        reach,
+    );
+}
+
 /// Slots of shade's per-tile cache of triangle data (direct-mapped by id).
 /// 64 slots: a 64-sample tile row meets few more triangles than that.
 const CACHE: usize = 64;

@@ -22,7 +22,7 @@
 use std::sync::Arc;
 
 use super::raster::{for_each_span, RasterOutputs, Setup, NONE};
-use super::shade::SampleShader;
+use super::shade::RunShader;
 use super::stroke::{line_coverage, StrokeParams};
 use super::tonemap::TonemapParams;
 use crate::graph::{Format, Graph, PlaneId, Scope};
@@ -61,7 +61,7 @@ pub fn add<'a>(
         let [r, g, b, a] = &mut out[..] else {
             crate::bail!("transparency: expected 4 channels")
         };
-        let mut shader = SampleShader::new(&setup, &surface, &lighting);
+        let mut shader = RunShader::new(&setup, &surface, &lighting, (ox, oy));
         composite_tile(
             &setup,
             &mut shader,
@@ -87,7 +87,7 @@ pub type Opaque<'a> = (&'a [u32], &'a [f32], [&'a [f32]; 3]);
 #[allow(clippy::too_many_arguments)]
 pub fn composite_tile(
     setup: &Setup,
-    shader: &mut SampleShader,
+    shader: &mut RunShader,
     strokes: &StrokeParams,
     tonemap: Option<&TonemapParams>,
     tile: usize,
@@ -101,16 +101,25 @@ pub fn composite_tile(
     let (ids, depth, under) = opaque;
     let [r, g, b, a] = out;
     let under = under.map(|p| &p[..n]);
-    store_layer(&OpaqueLayer(&ids[..n], under), [&mut r[..n], &mut g[..n], &mut b[..n], &mut a[..n]]);
+    store_layer(
+        &OpaqueLayer(&ids[..n], under),
+        [&mut r[..n], &mut g[..n], &mut b[..n], &mut a[..n]],
+    );
     let bin = setup.translucent_bin_of(tile);
     if bin.is_empty() {
         return;
     }
 
-    // The fragments in front of the opaque surface, in submission order.
+    // The fragments in front of the opaque surface, in submission order,
+    // and their lit colours: each span's from its first to its last
+    // fragment lit as one run ([`RunShader::run`]), into a row of scratch.
     let mut frags: Vec<(u32, f32, u32)> = Vec::new();
+    let mut lit: Vec<[f32; 3]> = Vec::new();
+    let row_len = tw as usize + 4;
+    let mut row = vec![0.0f32; 3 * row_len];
     for &i in bin {
         for_each_span(setup, i as usize, rect, |span| {
+            let first = frags.len();
             for c in span.lo..=span.hi {
                 let s = span.base + c;
                 let z = span.z0 + span.dzdx * c as f32;
@@ -118,6 +127,21 @@ pub fn composite_tile(
                     frags.push((s as u32, z, i));
                 }
             }
+            let Some(&(last, _, _)) = frags.get(first..).and_then(<[_]>::last) else {
+                return;
+            };
+            // The span's row, and its first sample there (`base` is not
+            // the row's start: the span's columns count from the box's).
+            let y = span.base / tw as usize;
+            let row_start = y * tw as usize;
+            let cols = frags[first].0 as usize - row_start..last as usize - row_start + 1;
+            let (r, rest) = row.split_at_mut(row_len);
+            let (g, b) = rest.split_at_mut(row_len);
+            shader.run(i, y, cols, [r, g, b]);
+            lit.extend(frags[first..].iter().map(|f| {
+                let c = f.0 as usize - row_start;
+                [r[c], g[c], b[c]]
+            }));
         });
     }
     if frags.is_empty() {
@@ -148,10 +172,7 @@ pub fn composite_tile(
             continue;
         }
         layer.clear();
-        layer.extend(order[lo..hi].iter().map(|&k| {
-            let f = frags[k as usize];
-            (f.1, f.2)
-        }));
+        layer.extend(order[lo..hi].iter().map(|&k| (frags[k as usize].1, k)));
         // Far to near; at equal depth the earlier triangle first, so the
         // later one ends on top. Insertion sort: a sample holds a few.
         for j in 1..layer.len() {
@@ -164,9 +185,10 @@ pub fn composite_tile(
         let sx = (ox as i64 + (s % tw as usize) as i64) * one + one / 2;
         let sy = (oy as i64 + (s / tw as usize) as i64) * one + one / 2;
         let (mut cr, mut cg, mut cb, mut ca) = (r[s], g[s], b[s], a[s]);
-        for &(_, id) in &layer {
+        for &(_, k) in &layer {
+            let id = frags[k as usize].2;
             // Tone mapped like the opaque layer (the tonemap pass's operator).
-            let lit = shader.color(id, sx, sy);
+            let lit = lit[k as usize];
             let lit = tonemap.map_or(lit, |t| lit.map(|v| t.map(v)));
             let mut c = lit.map(|v| v.clamp(0.0, 1.0));
             if let Some(line) = strokes.line_of(setup, id) {
@@ -229,7 +251,12 @@ impl Layer for OpaqueLayer<'_> {
         let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
         let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
         let chan = |p: &[f32]| covered.select_f(F4::load(&four_of(p, s)).max(zero).min(one), zero);
-        [chan(self.1[0]), chan(self.1[1]), chan(self.1[2]), covered.select_f(one, zero)]
+        [
+            chan(self.1[0]),
+            chan(self.1[1]),
+            chan(self.1[2]),
+            covered.select_f(one, zero),
+        ]
     }
     #[inline(always)]
     fn one(&self, s: usize) -> [f32; 4] {
@@ -259,7 +286,10 @@ pub fn store_layer(layer: &impl Layer, out: [&mut [f32]; 4]) {
     let lanes = n / 4 * 4;
     let [r, g, b, a] = out;
     for s in (0..lanes).step_by(4) {
-        for (plane, v) in [&mut *r, &mut *g, &mut *b, &mut *a].into_iter().zip(layer.four(s)) {
+        for (plane, v) in [&mut *r, &mut *g, &mut *b, &mut *a]
+            .into_iter()
+            .zip(layer.four(s))
+        {
             if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[s..s + 4]) {
                 v.store(d);
             }
@@ -341,6 +371,18 @@ mod tests {
     /// Render the squares through raster → shade → transparency in one
     /// 48×48 tile; returns the premultiplied RGBA of sample (x, y).
     fn render(mesh: &Mesh, layers: Layers, cull: bool) -> impl Fn(u32, u32) -> [f32; 4] {
+        render_lit(mesh, layers, cull, flat_light()).0
+    }
+
+    /// [`render`] under `light`, and each sample's colour as
+    /// [`SampleShader`] lights it, one sample at a time, on the nearest
+    /// translucent triangle covering it (black where none does).
+    fn render_lit(
+        mesh: &Mesh,
+        layers: Layers,
+        cull: bool,
+        light: Lighting,
+    ) -> (impl Fn(u32, u32) -> [f32; 4], impl Fn(u32, u32) -> [f32; 3]) {
         let frame = FrameSize {
             width: 48,
             height: 48,
@@ -369,7 +411,6 @@ mod tests {
             face_material: None,
             materials: Vec::new(),
         };
-        let light = flat_light();
         let rect = (0, 0, 48, 48);
         let n = 48 * 48;
         let (mut ids, mut depth) = (vec![0u32; n], vec![0f32; n]);
@@ -385,7 +426,7 @@ mod tests {
         );
         let mut out = [vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]];
         let [r, g, b, a] = &mut out;
-        let mut shader = SampleShader::new(&setup, &surface, &light);
+        let mut shader = RunShader::new(&setup, &surface, &light, (rect.0, rect.1));
         composite_tile(
             &setup,
             &mut shader,
@@ -397,10 +438,79 @@ mod tests {
             (&ids, &depth, [&cr, &cg, &cb]),
             [r, g, b, a],
         );
-        move |x, y| {
-            let s = (y * 48 + x) as usize;
-            [out[0][s], out[1][s], out[2][s], out[3][s]]
+        let mut nearest = vec![(f32::INFINITY, NONE); n];
+        for &i in setup.translucent_bin_of(0) {
+            for_each_span(&setup, i as usize, rect, |span| {
+                for c in span.lo..=span.hi {
+                    let z = span.z0 + span.dzdx * c as f32;
+                    if z < nearest[span.base + c].0 {
+                        nearest[span.base + c] = (z, i);
+                    }
+                }
+            });
         }
+        let mut one = crate::passes::shade::SampleShader::new(&setup, &surface, &light);
+        let lit: Vec<[f32; 3]> = (0..n)
+            .map(|s| match nearest[s].1 {
+                NONE => [0.0; 3],
+                id => one.color(id, (s % 48) as i64 * 256 + 128, (s / 48) as i64 * 256 + 128),
+            })
+            .collect();
+        (
+            move |x, y| {
+                let s = (y * 48 + x) as usize;
+                [out[0][s], out[1][s], out[2][s], out[3][s]]
+            },
+            move |x, y| lit[(y * 48 + x) as usize],
+        )
+    }
+
+    #[test]
+    fn translucent_samples_are_lit_where_they_are() {
+        // A point light and a perspective view: the colour changes across
+        // each square, so a fragment lit at another sample's place (a run
+        // shifted along its row) shows. Only the nearest square, over
+        // nothing, and in the tile's middle: its spans do not start at the
+        // tile's left edge.
+        let mut mesh = squares([0.2, 0.4, 0.6], [true; 3]);
+        mesh.indices.truncate(2);
+        let faces = mesh.face_groups.clone().unwrap_or_default();
+        for p in &mut mesh.positions {
+            p[0] = 0.25 + 0.5 * p[0];
+        }
+        let alpha = [0.5, 1.0, 1.0];
+        let layers = Layers {
+            group_alpha: Some((&faces, &alpha)),
+            ..Layers::default()
+        };
+        let mut light = flat_light();
+        light.material = crate::shading::lighting::Material::new(0.6, 16.0, 0.1);
+        light.lights[0].emitter = crate::shading::lighting::Emitter::Point {
+            position: [0.6, 0.5, 1.0],
+            reach2: 1.6,
+        };
+        light.view_dir = None;
+        light.eye = [0.0, 0.0, 2.0];
+        let (px, lit) = render_lit(&mesh, layers, false, light);
+        let mut checked = 0;
+        let mut spread = (f32::INFINITY, 0f32);
+        for y in 0..48 {
+            for x in 0..48 {
+                let got = px(x, y);
+                if got[3] == 0.0 {
+                    continue;
+                }
+                let c = lit(x, y).map(|v| v.clamp(0.0, 1.0));
+                close(got, over(c, 0.5, [0.0; 4]));
+                spread = (spread.0.min(c[0]), spread.1.max(c[0]));
+                checked += 1;
+            }
+        }
+        assert!(checked > 200, "{checked} samples");
+        assert!(
+            spread.1 - spread.0 > 0.05,
+            "the light varies across the square: {spread:?}"
+        );
     }
 
     fn close(got: [f32; 4], want: [f32; 4]) {

@@ -25,8 +25,8 @@ use std::sync::Arc;
 
 use super::raster::{Setup, NONE};
 use super::stroke::{line_coverage, Line};
-use crate::graph::{Format, Graph, PlaneId, Scope};
 use super::transparency::{four_of, Layer, NoLayer, OpaqueLayer, PremultipliedLayer};
+use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::simd::F4;
 
 /// What the lines are drawn over: the solid render.
@@ -114,7 +114,12 @@ fn over(color: [f32; 3], cov: &[f32], out: [&mut [f32]; 4], under: &impl Layer) 
         let [ur, ug, ub, ua] = under.four(s);
         let mix = |l: F4, u: F4| l.mul(k).add(u.mul(rest));
         let planes = [&mut *r, &mut *g, &mut *b, &mut *a];
-        let values = [mix(line[0], ur), mix(line[1], ug), mix(line[2], ub), k.add(ua.mul(rest))];
+        let values = [
+            mix(line[0], ur),
+            mix(line[1], ug),
+            mix(line[2], ub),
+            k.add(ua.mul(rest)),
+        ];
         for (plane, v) in planes.into_iter().zip(values) {
             if let Ok(d) = <&mut [f32; 4]>::try_from(&mut plane[s..s + 4]) {
                 v.store(d);
