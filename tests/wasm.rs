@@ -255,6 +255,40 @@ fn parity_rubi_blender_ply() {
     );
 }
 
+/// The passes after shading that work in lanes (stroke, transparency with
+/// its fragments lit a span at a time, the premultiplied resolve at 4 × 4
+/// samples): the reference's per-group crankshaft, smaller.
+#[test]
+fn parity_crankshaft_strokes_and_translucent_groups() {
+    assert_parity(
+        "crankshaft.obj",
+        r##"{"camera": [-100, -100, 500], "up": [0, -1, 0], "zoom": 1.25, "width": 203, "height": 150,
+            "color": "#777777", "antialias": 4, "highlight": {
+            "Model__Crankshaft": {"color": "#cc0000", "stroke": "#ffffff", "stroke_width": 0.5},
+            "Model__Piston_A": {"color": "#88ccff", "opacity": 0.3}}}"##,
+    );
+}
+
+/// The wireframe pass's lines over the solid, four samples at a time (an
+/// odd width: a tile's last samples one at a time).
+#[test]
+fn parity_teapot_solid_and_wireframe() {
+    assert_parity(
+        "teapot.obj",
+        r#"{"up": [0, 1, 0], "mode": "solid+wireframe", "wireframe": {"width": 0.3},
+            "antialias": 2, "width": 201, "height": 157}"#,
+    );
+}
+
+/// X-ray: translucent front faces over opaque back faces, at one sample a pixel.
+#[test]
+fn parity_bunny_xray() {
+    assert_parity(
+        "bunny.obj",
+        r#"{"up": [0, 1, 0], "mode": "x-ray", "width": 240, "height": 200}"#,
+    );
+}
+
 #[test]
 fn info_parity_with_native() {
     for name in ["cube.stl", "bunny.obj", "rubi_blender.ply"] {

@@ -117,6 +117,9 @@ pub fn composite_tile(
     let mut lit: Vec<[f32; 3]> = Vec::new();
     let row_len = tw as usize + 4;
     let mut row = vec![0.0f32; 3 * row_len];
+    // The first and the last sample holding a fragment: the sort and the
+    // compositing walk only the samples between.
+    let mut seen = (usize::MAX, 0usize);
     for &i in bin {
         for_each_span(setup, i as usize, rect, |span| {
             let first = frags.len();
@@ -134,6 +137,10 @@ pub fn composite_tile(
             // the row's start: the span's columns count from the box's).
             let y = span.base / tw as usize;
             let row_start = y * tw as usize;
+            seen = (
+                seen.0.min(frags[first].0 as usize),
+                seen.1.max(last as usize),
+            );
             let cols = frags[first].0 as usize - row_start..last as usize - row_start + 1;
             let (r, rest) = row.split_at_mut(row_len);
             let (g, b) = rest.split_at_mut(row_len);
@@ -147,18 +154,21 @@ pub fn composite_tile(
     if frags.is_empty() {
         return;
     }
-    // Counting sort by sample (stable: submission order within a sample).
-    let mut start = vec![0u32; n + 1];
+    // Counting sort by sample (stable: submission order within a sample),
+    // over the samples from the first fragment's to the last's (the whole
+    // tile: the crankshaft example 280.4 → 273.8 M wasm fuel).
+    let (first, m) = (seen.0, seen.1 + 1 - seen.0);
+    let mut start = vec![0u32; m + 1];
     for f in &frags {
-        start[f.0 as usize + 1] += 1;
+        start[f.0 as usize - first + 1] += 1;
     }
-    for s in 0..n {
-        start[s + 1] += start[s];
+    for j in 0..m {
+        start[j + 1] += start[j];
     }
     let mut fill = start.clone();
     let mut order = vec![0u32; frags.len()];
     for (k, f) in frags.iter().enumerate() {
-        let slot = &mut fill[f.0 as usize];
+        let slot = &mut fill[f.0 as usize - first];
         order[*slot as usize] = k as u32;
         *slot += 1;
     }
@@ -166,11 +176,12 @@ pub fn composite_tile(
     let one = 256i64;
     let scale = 0.5 * factor as f32;
     let mut layer: Vec<(f32, u32)> = Vec::new();
-    for s in 0..n {
-        let (lo, hi) = (start[s] as usize, start[s + 1] as usize);
+    for j in 0..m {
+        let (lo, hi) = (start[j] as usize, start[j + 1] as usize);
         if lo == hi {
             continue;
         }
+        let s = first + j;
         layer.clear();
         layer.extend(order[lo..hi].iter().map(|&k| (frags[k as usize].1, k)));
         // Far to near; at equal depth the earlier triangle first, so the
