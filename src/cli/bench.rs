@@ -143,6 +143,58 @@ fn suite() -> Vec<Case> {
             ])),
             false,
         ),
+        // The reference's slowest PNG examples, verbatim but for their
+        // Typst display sizes: strokes, group opacity and 4 × 4 samples;
+        // lines over the solid at 4 × 4; x-ray (translucent front faces).
+        case(
+            "crankshaft per-group (reference)",
+            Model::File("crankshaft.obj"),
+            opts(&[
+                ("camera", json!([-100, -100, 500])),
+                ("up", json!([0, -1, 0])),
+                ("zoom", json!(1.25)),
+                ("pan", json!([0, 0.08])),
+                ("color", json!("#777777")),
+                ("antialias", json!(4)),
+                (
+                    "highlight",
+                    json!({
+                        "Model__Crankshaft": {"color": "#cc0000", "stroke": "#ffffff", "stroke_width": 0.5},
+                        "Model__Piston_A": {"color": "#88ccff", "opacity": 0.3},
+                        "Model__Piston_C": {"color": "#88ccff", "opacity": 0.3},
+                        "Model__Piston_D": {"color": "#88ccff", "opacity": 0.3},
+                    }),
+                ),
+            ]),
+            false,
+        ),
+        case(
+            "teapot solid+wireframe (reference)",
+            Model::File("teapot.obj"),
+            y_up(opts(&[
+                ("distance", json!(8)),
+                ("antialias", json!(4)),
+                ("mode", json!("solid+wireframe")),
+                ("wireframe", json!({"width": 0.3})),
+                ("zoom", json!(1.2)),
+            ])),
+            false,
+        ),
+        case(
+            "brain_skull x-ray (reference)",
+            Model::File("brain_skull.obj"),
+            y_up(opts(&[
+                ("azimuth", json!(270)),
+                ("distance", json!(200)),
+                (
+                    "highlight",
+                    json!({"Skull": {"color": "#e8e8e8"}, "Brain": {"color": "#ee69b4"}}),
+                ),
+                ("xray_opacity", json!(0.3)),
+                ("mode", json!("x-ray")),
+            ])),
+            false,
+        ),
         case(
             "brain_skull x-ray svg",
             Model::File("brain_skull.obj"),
