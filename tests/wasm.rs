@@ -257,7 +257,8 @@ fn parity_rubi_blender_ply() {
 
 /// The passes after shading that work in lanes (stroke, transparency with
 /// its fragments lit a span at a time, the premultiplied resolve at 4 × 4
-/// samples): the reference's per-group crankshaft, smaller.
+/// samples): the reference's per-group crankshaft, smaller, one of its
+/// translucent pistons stroked too.
 #[test]
 fn parity_crankshaft_strokes_and_translucent_groups() {
     assert_parity(
@@ -265,7 +266,8 @@ fn parity_crankshaft_strokes_and_translucent_groups() {
         r##"{"camera": [-100, -100, 500], "up": [0, -1, 0], "zoom": 1.25, "width": 203, "height": 150,
             "color": "#777777", "antialias": 4, "highlight": {
             "Model__Crankshaft": {"color": "#cc0000", "stroke": "#ffffff", "stroke_width": 0.5},
-            "Model__Piston_A": {"color": "#88ccff", "opacity": 0.3}}}"##,
+            "Model__Piston_A": {"color": "#88ccff", "opacity": 0.3, "stroke": "#000000", "stroke_width": 1.5},
+            "Model__Piston_C": {"color": "#88ccff", "opacity": 0.3}}}"##,
     );
 }
 

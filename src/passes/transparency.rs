@@ -423,7 +423,7 @@ mod tests {
     /// Render the squares through raster → shade → transparency in one
     /// 48×48 tile; returns the premultiplied RGBA of sample (x, y).
     fn render(mesh: &Mesh, layers: Layers, cull: bool) -> impl Fn(u32, u32) -> [f32; 4] {
-        render_lit(mesh, layers, cull, flat_light()).0
+        render_lit(mesh, layers, cull, flat_light(), &StrokeParams::default()).0
     }
 
     /// [`render`] under `light`, and each sample's colour as
@@ -434,6 +434,7 @@ mod tests {
         layers: Layers,
         cull: bool,
         light: Lighting,
+        strokes: &StrokeParams,
     ) -> (impl Fn(u32, u32) -> [f32; 4], impl Fn(u32, u32) -> [f32; 3]) {
         let frame = FrameSize {
             width: 48,
@@ -482,7 +483,7 @@ mod tests {
         composite_tile(
             &setup,
             &mut shader,
-            &StrokeParams::default(),
+            strokes,
             None,
             0,
             rect,
@@ -543,7 +544,7 @@ mod tests {
         };
         light.view_dir = None;
         light.eye = [0.0, 0.0, 2.0];
-        let (px, lit) = render_lit(&mesh, layers, false, light);
+        let (px, lit) = render_lit(&mesh, layers, false, light, &StrokeParams::default());
         let mut checked = 0;
         let mut spread = (f32::INFINITY, 0f32);
         for y in 0..48 {
@@ -563,6 +564,40 @@ mod tests {
             spread.1 - spread.0 > 0.05,
             "the light varies across the square: {spread:?}"
         );
+    }
+
+    #[test]
+    fn a_translucent_triangle_draws_its_stroke() {
+        // The nearest square alone, translucent, with a white 3-pixel line
+        // on its edges: samples on its left edge are the line's colour
+        // blended in, those inside the square's own colour, both at its
+        // opacity over nothing.
+        let mut mesh = squares([0.2, 0.4, 0.6], [true; 3]);
+        mesh.indices.truncate(2);
+        let faces = mesh.face_groups.clone().unwrap_or_default();
+        let alpha = [0.5, 1.0, 1.0];
+        let layers = Layers {
+            group_alpha: Some((&faces, &alpha)),
+            ..Layers::default()
+        };
+        let strokes = StrokeParams {
+            global: Some(super::super::stroke::Line {
+                color: [1.0; 3],
+                width: 3.0,
+            }),
+            groups: None,
+        };
+        let (px, _) = render_lit(&mesh, layers, false, flat_light(), &strokes);
+        // Square 0 spans x from -0.8 to 0.4 of NDC: columns 4.8 to 33.6.
+        let (edge, inside) = (px(5, 20), px(15, 20));
+        close(inside, over(COLORS[0], 0.5, [0.0; 4]));
+        assert_eq!(edge[3], 0.5);
+        assert!(
+            edge[1] > inside[1] + 0.2,
+            "edge {edge:?}, inside {inside:?}"
+        );
+        // The square's diagonal, shared by its two triangles, is drawn too.
+        assert!(px(24, 23)[1] > inside[1] + 0.2, "{:?}", px(24, 23));
     }
 
     fn close(got: [f32; 4], want: [f32; 4]) {
