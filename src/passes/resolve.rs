@@ -572,10 +572,17 @@ pub fn add_premultiplied(
                 }
                 4 => {
                     for px in 0..w {
-                        finish(
-                            px,
-                            premultiplied_sum4([r, g, b, a], py * 4 * sw + px * 4, sw),
-                        );
+                        let at = py * 4 * sw + px * 4;
+                        // Alpha first: a pixel nothing covers (every alpha
+                        // +0, the sum too) stays the background, its colour
+                        // not summed (crankshaft example 251.5 → 241.8 M wasm
+                        // fuel, the solid+wireframe teapot 136.7 → 132.8 M).
+                        let ca = premultiplied_sum4(a, at, sw);
+                        if ca == 0.0 {
+                            continue;
+                        }
+                        let [cr, cg, cb] = [r, g, b].map(|c| premultiplied_sum4(c, at, sw));
+                        finish(px, [cr, cg, cb, ca]);
                     }
                 }
                 _ => {
@@ -610,22 +617,20 @@ fn premultiplied_sum(f: usize, [r, g, b, a]: [&[f32]; 4], base: usize, stride: u
     [cr, cg, cb, ca]
 }
 
-/// [`premultiplied_sum`] of 4 × 4 samples, a sample column in each lane:
+/// [`premultiplied_sum`] of 4 × 4 samples of one channel, a sample column in each lane:
 /// the four rows added, then the four columns. Another order of the same
 /// sixteen additions, so a last bit may differ from the one-by-one sum;
 /// no lane shuffle (`i8x16.shuffle` is a byte loop in wasmi). The reference's
 /// crankshaft example: resolve 83.5 → 27.3 M wasm fuel (one pixel of
 /// its 250,000 one code apart).
 #[inline(always)]
-fn premultiplied_sum4(chans: [&[f32]; 4], base: usize, stride: usize) -> [f32; 4] {
-    chans.map(|c| {
-        let row = |sy: usize| {
-            let at = base + sy * stride;
-            <&[f32; 4]>::try_from(&c[at..at + 4]).map_or(F4::splat(0.0), F4::load)
-        };
-        let [a, b, c, d] = row(0).add(row(1)).add(row(2).add(row(3))).lanes();
-        (a + b) + (c + d)
-    })
+fn premultiplied_sum4(c: &[f32], base: usize, stride: usize) -> f32 {
+    let row = |sy: usize| {
+        let at = base + sy * stride;
+        <&[f32; 4]>::try_from(&c[at..at + 4]).map_or(F4::splat(0.0), F4::load)
+    };
+    let [a, b, c, d] = row(0).add(row(1)).add(row(2).add(row(3))).lanes();
+    (a + b) + (c + d)
 }
 
 /// Fill `row` (whole RGBA8 pixels) with `px`: one pixel written, then the
