@@ -9,11 +9,12 @@
 //! Exact order-independent transparency, an A-buffer per tile: the tile's
 //! translucent sub-triangles are rasterized with the same watertight spans
 //! as the opaque pass, and every fragment in front of the opaque depth is
-//! kept (sample, depth, id). A counting sort groups them by sample, each
-//! sample sorts its own few by depth (ties: the later triangle in front, as
-//! painter's order would), and they are lit and composited back to front
-//! over the opaque colour. There is no layer cap: a tile keeps all its
-//! fragments, 16 bytes each with their sort index, in scratch lists that
+//! kept (sample, depth) with its colour, lit a span at a time and finished
+//! (tone map, stroke) with its alpha. A counting sort groups them by
+//! sample, each sample sorts its own few by depth (ties: the later triangle
+//! in front, as painter's order would), and they are composited back to
+//! front over the opaque colour. There is no layer cap: a tile keeps all its
+//! fragments, 28 bytes each with their colour and sort index, in scratch lists that
 //! grow with the depth complexity and are freed with the tile. (Depth
 //! peeling would have bounded memory but capped the layers and rasterized
 //! the translucent triangles once per layer; a fixed k-list per sample
