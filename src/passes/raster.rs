@@ -666,7 +666,9 @@ impl Setup {
 
     /// Distance in samples from sample-space point (`sx`, `sy`) (fixed point)
     /// to the nearest original edge of sub-triangle `i`; infinity if none.
-    #[inline]
+    /// The definition [`Setup::edge_bands`]' distances are tested against,
+    /// bit for bit (the passes use the bands).
+    #[cfg(test)]
     pub fn edge_distance(&self, i: usize, sx: i64, sy: i64) -> f32 {
         let (x, y) = (self.xs[i], self.ys[i]);
         let mask = self.edge_mask[i];
