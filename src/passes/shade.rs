@@ -22,7 +22,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use super::raster::{background_end, run_end, Setup, BACK_FACING, IDENTITY, NONE, SWAPPED};
+use super::raster::{background_end, run_end, Setup, BACK_FACING, IDENTITY, NONE, ONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::lighting::{
     unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
@@ -391,13 +391,21 @@ impl<'a> SampleShader<'a> {
 pub struct RunShader<'a> {
     setup: &'a Setup,
     surface: &'a Surface<'a>,
-    /// The lanes' lights (the base colour folded in without the file's
-    /// colours) and the case's function, when the lanes path applies.
-    lanes: Option<(LaneLights, RunFn)>,
+    /// The lanes path's inputs, when it applies.
+    lanes: Option<RunLanes>,
     scalar: SampleShader<'a>,
     /// The tile's first sample, and the last sub-triangle's quantities.
     origin: (u32, u32),
     tri: (u32, LaneTri),
+}
+
+/// What [`RunShader::run`] passes every run on the lanes path, made once.
+struct RunLanes {
+    /// The base colour folded in without the file's colours.
+    lights: LaneLights,
+    case: RunFn,
+    eye: [F4; 3],
+    view: [F4; 3],
 }
 
 /// A lanes case of [`RunShader::run`] (see [`run_case`]).
@@ -441,7 +449,12 @@ impl<'a> RunShader<'a> {
                     (false, false, true) => run_case::<false, false, true>,
                     (false, false, false) => run_case::<false, false, false>,
                 };
-                (lights, case)
+                RunLanes {
+                    lights,
+                    case,
+                    eye: simd::splat3(params.eye),
+                    view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
+                }
             });
         RunShader {
             setup,
@@ -461,15 +474,14 @@ impl<'a> RunShader<'a> {
             return;
         }
         match &self.lanes {
-            Some((lights, case)) => {
-                let params = self.scalar.params;
+            Some(lanes) => {
                 let ctx = LaneRun {
-                    params,
-                    lights,
-                    eye: simd::splat3(params.eye),
-                    view: simd::splat3(params.view_dir.unwrap_or([0.0; 3])),
+                    params: self.scalar.params,
+                    lights: &lanes.lights,
+                    eye: lanes.eye,
+                    view: lanes.view,
                 };
-                case(
+                (lanes.case)(
                     self.setup,
                     self.surface,
                     &ctx,
@@ -482,11 +494,10 @@ impl<'a> RunShader<'a> {
                 );
             }
             None => {
-                let one = 256i64;
-                let sy = (self.origin.1 as i64 + y as i64) * one + one / 2;
+                let sy = (self.origin.1 as i64 + y as i64) * ONE + ONE / 2;
                 let [r, g, b] = out;
                 for x in xs {
-                    let sx = (self.origin.0 as i64 + x as i64) * one + one / 2;
+                    let sx = (self.origin.0 as i64 + x as i64) * ONE + ONE / 2;
                     [r[x], g[x], b[x]] = self.scalar.color(id, sx, sy);
                 }
             }
