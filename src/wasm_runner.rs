@@ -126,10 +126,7 @@ impl WasmPlugin {
     }
 
     fn load_with(wasm: &[u8], mode: wasmi::CompilationMode) -> Result<WasmPlugin> {
-        let mut config = wasmi::Config::default();
-        config.consume_fuel(true);
-        config.compilation_mode(mode);
-        let engine = Engine::new(&config);
+        let engine = metered_engine(mode);
         let module = Module::new(&engine, wasm)
             .map_err(|err| Error::new(format!("the plugin is not a valid wasm module: {err}")))?;
 
@@ -327,6 +324,65 @@ fn send_result_to_host(mut caller: Caller<'_, HostState>, ptr: u32, len: u32) {
         return;
     }
     caller.data_mut().output = output;
+}
+
+/// The engine every measurement here runs on: fuel metering on, `mode`'s
+/// translation.
+fn metered_engine(mode: wasmi::CompilationMode) -> Engine {
+    let mut config = wasmi::Config::default();
+    config.consume_fuel(true);
+    config.compilation_mode(mode);
+    Engine::new(&config)
+}
+
+/// The interpreter's floor on this host: a loop of the cheapest
+/// instructions there are (a load, an add, a xor, a store, a counter and a
+/// branch; 10 fuel an iteration), run `iterations` times on the runner's
+/// engine. Returns its fuel and its fastest wall time of `runs`. No plugin
+/// code runs at fewer nanoseconds a unit of fuel than this, so `fuel ×`
+/// its ns a unit is the least time any call of that fuel can take here.
+pub fn interpreter_floor(iterations: u32, runs: usize) -> Result<(u64, Duration)> {
+    const SPIN: &str = r#"(module (memory 1)
+      (func (export "spin") (param $n i32)
+        (local $i i32) (local $a i32) (local $b i32)
+        (loop $next
+          (local.set $a (i32.add (local.get $a)
+            (i32.load (i32.and (local.get $i) (i32.const 0xfffc)))))
+          (local.set $b (i32.xor (local.get $b) (local.get $a)))
+          (i32.store (i32.and (i32.mul (local.get $i) (i32.const 4)) (i32.const 0xfffc))
+            (local.get $b))
+          (local.set $i (i32.add (local.get $i) (i32.const 1)))
+          (br_if $next (i32.lt_u (local.get $i) (local.get $n))))))"#;
+    let engine = metered_engine(wasmi::CompilationMode::LazyTranslation);
+    let module = Module::new(&engine, SPIN)
+        .map_err(|err| Error::new(format!("the floor loop does not compile: {err}")))?;
+    let mut store = Store::new(&engine, ());
+    let instance = Linker::<()>::new(&engine)
+        .instantiate_and_start(&mut store, &module)
+        .map_err(|err| Error::new(format!("cannot instantiate the floor loop: {err}")))?;
+    let spin = instance
+        .get_typed_func::<i32, ()>(&store, "spin")
+        .map_err(|err| Error::new(format!("the floor loop has no spin: {err}")))?;
+    let n = i32::try_from(iterations)
+        .map_err(|_| Error::new(format!("{iterations} iterations do not fit an i32")))?;
+    // One untimed iteration first: wasmi translates the loop on its first
+    // call and charges that call for it.
+    store
+        .set_fuel(FUEL_BUDGET)
+        .and_then(|()| spin.call(&mut store, 1))
+        .map_err(|err| Error::new(format!("the floor loop trapped: {err}")))?;
+    let (mut fuel, mut best) = (0, Duration::MAX);
+    for _ in 0..runs.max(1) {
+        store
+            .set_fuel(FUEL_BUDGET)
+            .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+        let start = Instant::now();
+        spin.call(&mut store, n)
+            .map_err(|err| Error::new(format!("the floor loop trapped: {err}")))?;
+        best = best.min(start.elapsed());
+        fuel = FUEL_BUDGET - store.get_fuel().unwrap_or(0);
+    }
+    Ok((fuel, best))
 }
 
 /// The `(module, name)` of every import of a wasm module, in order.

@@ -558,3 +558,14 @@ fn probe_spans_book_the_fuel_and_time_spent_inside_them() {
         call.wall
     );
 }
+
+#[test]
+fn the_interpreter_floor_loop_charges_ten_fuel_an_iteration() {
+    // The bench divides the loop's time by its fuel: the fuel must be the
+    // loop's, 10 units an iteration (load, add, xor, store, counter, branch
+    // and their address arithmetic, as wasmi fuses them), plus a constant.
+    let (small, _) = wasm_runner::interpreter_floor(1_000, 1).unwrap();
+    let (large, wall) = wasm_runner::interpreter_floor(3_000, 2).unwrap();
+    assert_eq!(large - small, 20_000, "fuel {small} and {large}");
+    assert!(wall.as_nanos() > 0);
+}

@@ -16,7 +16,7 @@ use serde_json::{json, Map, Value};
 use maquette::config::Config;
 use maquette::geometry::Mesh;
 use maquette::render::{read_answer, Answer};
-use maquette::wasm_runner::WasmPlugin;
+use maquette::wasm_runner::{interpreter_floor, WasmPlugin};
 use maquette::{Error, ModelFormat, Output, Result};
 
 use super::args::BenchArgs;
@@ -233,6 +233,11 @@ struct WasmRow {
     /// functions the call reaches, as in every compile of a document in a
     /// new Typst process.
     first_ms: f64,
+    /// The interpreter's floor beside those first calls: ns a unit of fuel
+    /// of the cheapest loop there is ([`floor_ns_per_fuel`], median of one
+    /// after each first call), so `first_fuel × floor_ns` is the least any
+    /// call of that fuel could take on this host in that stretch.
+    floor_ns: f64,
     /// Wall time of the later renders on the same instance (median).
     warm_ms: f64,
     /// Render only: fuel and how it was obtained.
@@ -366,9 +371,11 @@ fn measure_wasm(
     let first = plugin.call("render", &args)?;
     let first_fuel = first.fuel;
     let mut first_ms = vec![first.wall.as_secs_f64() * 1e3];
+    let mut floor_ns = vec![floor_ns_per_fuel()?];
     for _ in 1..runs {
         let mut fresh = WasmPlugin::load(wasm)?;
         first_ms.push(fresh.call("render", &args)?.wall.as_secs_f64() * 1e3);
+        floor_ns.push(floor_ns_per_fuel()?);
     }
     let answer = first.into_result()?;
     let differing = match (read_answer(&answer), read_answer(native)) {
@@ -407,6 +414,7 @@ fn measure_wasm(
         first_fuel,
         cold_fuel,
         first_ms: median(first_ms),
+        floor_ns: median(floor_ns),
         warm_ms: median(warm_ms),
         render_fuel,
         render_via,
@@ -414,6 +422,13 @@ fn measure_wasm(
         memory_bytes,
         differing,
     })
+}
+
+/// ns a unit of fuel of [`interpreter_floor`]'s loop on this host now, the
+/// faster of two runs of 1 M iterations (10 M fuel, 30–40 ms).
+fn floor_ns_per_fuel() -> Result<f64> {
+    let (fuel, wall) = interpreter_floor(1_000_000, 2)?;
+    Ok(wall.as_secs_f64() * 1e9 / fuel.max(1) as f64)
 }
 
 /// Native runs of a heavy case (2000², 1M triangles) at most. This 2-core
@@ -835,7 +850,9 @@ fn table(
              instance, which also pays wasmi's lazy translation of the functions it reaches; \
              *1st call ms*: its wall time (median over fresh loads of the plugin), what a \
              document compiled in a new Typst process waits for (this runner meters fuel, \
-             Typst does not). *parse+render*: the fuel of a call that parses; *render*: a render \
+             Typst does not); *floor ns*: beside those calls, the ns a unit of fuel of the \
+             cheapest loop wasmi runs (a load, an add, a xor, a store, a counter, a branch), \
+             below which no call's time per unit can go on this host in that stretch. *parse+render*: the fuel of a call that parses; *render*: a render \
              of the already parsed model, which is the later render itself if the plugin caches \
              parsed models (`cached`) or else, as the plugin has no parse-only entry point, \
              parse+render minus `info` (parse + measurements: `minus info`, an estimate slightly \
@@ -849,9 +866,9 @@ fn table(
         None => s.push_str("Wasm: not measured (no plugin built).\n\n"),
     }
     s.push_str(&format!(
-        "| case | triangles | SVG KB | parse ms | 1T ms | {threads}T ms | wasm 1st call Mfuel | wasm 1st call ms | wasm parse+render Mfuel | wasm render Mfuel | via | wasm render ms | wasm info Mfuel | wasm MiB | = native |\n"
+        "| case | triangles | SVG KB | parse ms | 1T ms | {threads}T ms | wasm 1st call Mfuel | wasm 1st call ms | floor ns | wasm parse+render Mfuel | wasm render Mfuel | via | wasm render ms | wasm info Mfuel | wasm MiB | = native |\n"
     ));
-    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
     for r in rows {
         let mut line = format!(
             "| {} | {} | {} | {:.1} | {:.1} | {:.1}{} ",
@@ -871,9 +888,10 @@ fn table(
         );
         match &r.wasm {
             Some(w) => line.push_str(&format!(
-                "| {} | {:.0} | {} | {} | {} | {:.0} | {} | {:.1} | {} |",
+                "| {} | {:.0} | {:.2} | {} | {} | {} | {:.0} | {} | {:.1} | {} |",
                 mfuel(w.first_fuel),
                 w.first_ms,
+                w.floor_ns,
                 mfuel(w.cold_fuel),
                 mfuel(w.render_fuel),
                 w.render_via,
@@ -886,7 +904,7 @@ fn table(
                     format!("NO: {} px differ", w.differing)
                 }
             )),
-            None => line.push_str("| | | | | | | | | |"),
+            None => line.push_str("| | | | | | | | | | |"),
         }
         s.push_str(&line);
         s.push('\n');
@@ -915,6 +933,11 @@ fn targets(rows: &[Row]) -> String {
     check(
         "wasm bunny 500² parse+render (1st call), ms ≤ 35",
         wasm(bunny, |w| w.first_ms),
+        35.0,
+    );
+    check(
+        "… the least that 1st call's fuel could take here (its fuel × floor ns), ms ≤ 35",
+        wasm(bunny, |w| w.first_fuel as f64 * w.floor_ns / 1e6),
         35.0,
     );
     check(
