@@ -156,6 +156,11 @@ mod imp {
         pub fn abs(self) -> F4 {
             F4(f32x4_abs(self.0))
         }
+        /// The least integer ≥ each lane (exact, as `libm::ceilf`).
+        #[inline(always)]
+        pub fn ceil(self) -> F4 {
+            F4(f32x4_ceil(self.0))
+        }
     }
 
     impl U4 {
@@ -437,6 +442,10 @@ mod imp {
         pub fn abs(self) -> F4 {
             F4(map(self.0, f32::abs))
         }
+        #[inline(always)]
+        pub fn ceil(self) -> F4 {
+            F4(map(self.0, libm::ceilf))
+        }
     }
 
     impl U4 {
@@ -667,6 +676,8 @@ mod tests {
         assert_eq!(a.mul(b).lanes(), [3.0, -1.0, -0.0, 18.0]);
         assert_eq!(a.div(b).lanes(), [1.0 / 3.0, -4.0, -0.0, 4.5]);
         assert_eq!(a.pos().lanes(), [1.0, 0.0, 0.0, 9.0]);
+        let c = F4::new(0.25, -0.75, 2.0, 3.0000002).ceil().lanes();
+        assert_eq!(c.map(f32::to_bits), [1.0, -0.0, 2.0, 4.0].map(f32::to_bits));
         // NaN, zeros and negatives give −0 (`max(0.0)` gives +0).
         let odd = F4::new(f32::NAN, 0.0, f32::INFINITY, f32::NEG_INFINITY).pos();
         assert_eq!(

@@ -430,8 +430,9 @@ impl<'a> RunShader<'a> {
         origin: (u32, u32),
     ) -> RunShader<'a> {
         let colors = surface.colors.vertex.is_some() || surface.colors.face.is_some();
+        // Blinn-Phong only: Gooch's fragments take the scalar path.
         let lanes = LaneLights::of(params)
-            .filter(|_| surface.face_material.is_none())
+            .filter(|l| l.model == BLINN_PHONG && surface.face_material.is_none())
             .map(|lights| {
                 let lights = if colors {
                     lights
@@ -533,7 +534,7 @@ fn run_case<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
     }
     let start = tri.1.at(xs.start, F4::splat(y as f32));
     let reach = r.len().min(g.len()).min(b.len());
-    shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, 0, false>(
+    shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, 0, false, BLINN_PHONG>(
         ctx,
         &start,
         &tri.1.step,
@@ -987,21 +988,25 @@ fn shade_lanes(
     // (bunny 500² render of a cached model 15.47 → 15.39 M fuel).
     let default_powers =
         params.material.shininess == Exponent::Squarings(5) && params.fresnel.1 == Exponent::Int(5);
-    type TileFn = fn(
-        &Setup,
-        &Surface,
-        &LaneRun,
-        (u32, u32, u32, u32),
-        &[u32],
-        [&mut &mut [f32]; 3],
-        &mut [LaneTri; LANE_CACHE],
-    );
     macro_rules! tile {
         ($cache:ident: $($p:literal, $l:literal, $c:literal, $n:pat, $d:pat => $o:literal, $od:literal);*) => {
             match (perspective, lights.points, colors, lights.count, default_powers) {
-                $(($p, $l, $c, $n, $d) => std::hint::black_box(shade_lanes_tile::<$p, $l, $c, $o, $od> as TileFn)(setup, surface, &ctx, rect, ids, out, $cache),)*
+                $(($p, $l, $c, $n, $d) => std::hint::black_box(shade_lanes_tile::<$p, $l, $c, $o, $od, BLINN_PHONG> as TileFn)(setup, surface, &ctx, rect, ids, out, $cache),)*
             }
         };
+    }
+    if lights.model != BLINN_PHONG {
+        // Out of line: the default's first call does not translate it.
+        std::hint::black_box(shade_lanes_other as fn(_, _, _, _, _, _, _))(
+            setup,
+            surface,
+            &ctx,
+            rect,
+            ids,
+            out,
+            perspective,
+        );
+        return;
     }
     with_lane_tris(|cache| {
         tile!(cache:
@@ -1018,10 +1023,58 @@ fn shade_lanes(
     });
 }
 
+/// [`shade_lanes`] in the cel and the Gooch models: any light count and
+/// exponents, the generic copies only (bunny 500² close up as in the
+/// reference, render of a cached model against the per-sample path:
+/// `shading: "gooch"` 29.90 → 13.02 M wasm fuel, `"cel"` 40.71 → 14.92 M;
+/// the default's dispatch 620 fuel dearer, the plugin 67 KB larger).
+type TileFn = fn(
+    &Setup,
+    &Surface,
+    &LaneRun,
+    (u32, u32, u32, u32),
+    &[u32],
+    [&mut &mut [f32]; 3],
+    &mut [LaneTri; LANE_CACHE],
+);
+
+fn shade_lanes_other(
+    setup: &Setup,
+    surface: &Surface,
+    ctx: &LaneRun,
+    rect: (u32, u32, u32, u32),
+    ids: &[u32],
+    out: [&mut &mut [f32]; 3],
+    perspective: bool,
+) {
+    let colors = surface.colors.vertex.is_some() || surface.colors.face.is_some();
+    macro_rules! cases {
+        ($model:ident) => {
+            match (perspective, ctx.lights.points, colors) {
+                (true, true, true) => shade_lanes_tile::<true, true, true, 0, false, $model>,
+                (true, true, false) => shade_lanes_tile::<true, true, false, 0, false, $model>,
+                (true, false, true) => shade_lanes_tile::<true, false, true, 0, false, $model>,
+                (true, false, false) => shade_lanes_tile::<true, false, false, 0, false, $model>,
+                (false, true, true) => shade_lanes_tile::<false, true, true, 0, false, $model>,
+                (false, true, false) => shade_lanes_tile::<false, true, false, 0, false, $model>,
+                (false, false, true) => shade_lanes_tile::<false, false, true, 0, false, $model>,
+                (false, false, false) => shade_lanes_tile::<false, false, false, 0, false, $model>,
+            }
+        };
+    }
+    let case: TileFn = if ctx.lights.model == CEL {
+        cases!(CEL)
+    } else {
+        cases!(GOOCH)
+    };
+    with_lane_tris(|cache| std::hint::black_box(case)(setup, surface, ctx, rect, ids, out, cache));
+}
+
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
 /// some point light or none, colours from the file or not, a known count
 /// of lights or any (`COUNT`), the default exponents or any
-/// (`DEFAULT_POWERS`; both see [`LaneLights::light`]).
+/// (`DEFAULT_POWERS`), Blinn-Phong or Gooch (`MODEL`; all three see
+/// [`LaneLights::light`]).
 #[inline(never)]
 fn shade_lanes_tile<
     const PERSPECTIVE: bool,
@@ -1029,6 +1082,7 @@ fn shade_lanes_tile<
     const COLORS: bool,
     const COUNT: usize,
     const DEFAULT_POWERS: bool,
+    const MODEL: u8,
 >(
     setup: &Setup,
     surface: &Surface,
@@ -1091,7 +1145,7 @@ fn shade_lanes_tile<
             // bunny render of a cached model 500² 14.27 → 14.15 M wasm
             // fuel, 2000² 114.20 → 113.64 M.)
             let (lo, hi) = (row + x, row + end);
-            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, COUNT, DEFAULT_POWERS>(
+            shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, COUNT, DEFAULT_POWERS, MODEL>(
                 &ctx,
                 &start,
                 &tri.step,
@@ -1116,6 +1170,7 @@ fn shade_lanes_run<
     const COLORS: bool,
     const COUNT: usize,
     const DEFAULT_POWERS: bool,
+    const MODEL: u8,
 >(
     ctx: &LaneRun,
     start: &[F4; GROUPS],
@@ -1149,7 +1204,7 @@ fn shade_lanes_run<
             (true, false) => simd::each3(|a| q[a].mul(inv_w)),
         };
         let base = COLORS.then(|| simd::each3(|a| line(QC + a, k).mul(inv_w)));
-        let c = lights.light::<POINTS, COUNT, DEFAULT_POWERS>(base, p, n, v);
+        let c = lights.light::<POINTS, COUNT, DEFAULT_POWERS, MODEL>(base, p, n, v);
         if at + 4 < hi {
             // A whole chunk with more of the run after it: no mask. (The
             // last chunk's stores were charged to every chunk: in the same
@@ -1240,9 +1295,10 @@ mod tests {
 
     /// Shades the sheet under the default camera (`near`: from just above
     /// it, so that the near plane cuts the triangles under the eye) through
-    /// the lanes path and through the scalar every-light path; returns the
-    /// largest difference.
+    /// the lanes path and through the scalar every-light path, in `model`
+    /// (Blinn-Phong, cel or Gooch); returns the largest difference.
     fn lanes_against_scalar(
+        model: Model,
         lights: Vec<Source>,
         colors: bool,
         perspective: bool,
@@ -1283,6 +1339,7 @@ mod tests {
             surface.colors = Arc::default();
         }
         let mut params = Lighting::new(&config, &camera, &mesh);
+        params.model = model;
         params.lights = lights;
         params.material = Material::new(0.5, shininess, 0.15);
         params.hemisphere = Some(([0.8, 0.8, 1.0], [0.4, 0.3, 0.2]));
@@ -1316,8 +1373,16 @@ mod tests {
         {
             let [r, g, bl] = &mut b;
             let out = [&mut &mut r[..], &mut &mut g[..], &mut &mut bl[..]];
-            let many = Many::<BLINN_PHONG, false>(&params);
-            shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            if let Model::Gooch { .. } = model {
+                let many = Many::<GOOCH, false>(&params);
+                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            } else if let Model::Cel { .. } = model {
+                let many = Many::<CEL, false>(&params);
+                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            } else {
+                let many = Many::<BLINN_PHONG, false>(&params);
+                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            }
         }
         // Uncovered samples may hold anything (a run's last chunk stores
         // whole): only the covered ones are compared.
@@ -1376,20 +1441,33 @@ mod tests {
         ]
         .concat();
         let two_directional = vec![key[0], three[2]];
-        // The default exponents (their own code) and others.
-        for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
-            for lights in [&key, &two, &three, &four, &two_directional] {
-                for colors in [false, true] {
-                    for (perspective, near) in [(true, false), (false, false), (true, true)] {
-                        let worst =
-                            lanes_against_scalar(lights.clone(), colors, perspective, powers, near);
-                        // Rounding only: far below one 8-bit step.
-                        assert!(
-                            worst < 2e-5,
-                            "{} lights, colours {colors}, perspective {perspective}, \
-                             near {near}, powers {powers:?}: {worst}",
-                            lights.len()
-                        );
+        let gooch = Model::Gooch {
+            warm: [0.9, 0.6, 0.1],
+            cool: [0.1, 0.2, 0.7],
+        };
+        // The default exponents (their own code) and others; Gooch has
+        // the generic copies only.
+        for model in [Model::BlinnPhong, Model::Cel { bands: 4.0 }, gooch] {
+            for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
+                for lights in [&key, &two, &three, &four, &two_directional] {
+                    for colors in [false, true] {
+                        for (perspective, near) in [(true, false), (false, false), (true, true)] {
+                            let worst = lanes_against_scalar(
+                                model,
+                                lights.clone(),
+                                colors,
+                                perspective,
+                                powers,
+                                near,
+                            );
+                            // Rounding only: far below one 8-bit step.
+                            assert!(
+                                worst < 2e-5,
+                                "{model:?}, {} lights, colours {colors}, perspective \
+                                 {perspective}, near {near}, powers {powers:?}: {worst}",
+                                lights.len()
+                            );
+                        }
                     }
                 }
             }

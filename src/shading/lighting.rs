@@ -408,12 +408,17 @@ fn add_lit(acc: &mut [F4; 3], factor: [f32; 3], x: F4, atten: Option<F4>, lit: U
     }
 }
 
-/// One to four directional or point Blinn-Phong lights, for
-/// [`LaneLights::light`]: four samples at once, one per lane. (Kept
-/// scalar and splatted per chunk: splatted once per tile into v128 values,
-/// bunny 500² `shade` went from 14.7 to 16.5 M wasm fuel.)
+/// One to four directional or point lights of the Blinn-Phong, the cel or
+/// the Gooch model, for [`LaneLights::light`]: four samples at once, one per lane.
+/// (Kept scalar and splatted per chunk: splatted once per tile into v128
+/// values, bunny 500² `shade` went from 14.7 to 16.5 M wasm fuel.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LaneLights {
+    /// [`BLINN_PHONG`], [`CEL`] or [`GOOCH`]: the `MODEL` that
+    /// [`light`](Self::light) must be called with.
+    pub model: u8,
+    /// Cel's bands (1 in the other models).
+    pub bands: f32,
     pub lights: [LaneLight; 4],
     pub count: usize,
     /// Some light has a position: the shaded point matters.
@@ -422,6 +427,8 @@ pub struct LaneLights {
     /// `ambient_up` b (`None` for flat ambient, where n·up is not
     /// computed). The hemisphere's i·(ground + (sky − ground)·(½ + ½ n·up))
     /// regrouped so, as is [`with_base`](Self::with_base)'s base colour.
+    /// Gooch has no ambient: its constant term, ¾ of the cool tone (and
+    /// ¼ of the base colour when folded in), is `ambient` instead.
     pub ambient: [f32; 3],
     pub ambient_up: Option<[f32; 3]>,
     /// The lighting's up direction and rim term ([`Lighting`]'s fields),
@@ -434,16 +441,29 @@ pub struct LaneLights {
 }
 
 impl LaneLights {
-    /// The lanes' lights of `lighting`, when it is Blinn-Phong without
-    /// translucency under 1–4 directional or point lights.
+    /// The lanes' lights of `lighting`, when it is Blinn-Phong, cel or
+    /// Gooch without translucency under 1–4 directional or point lights.
+    /// Cel is Blinn-Phong with n·l rounded up to a band and the highlight
+    /// all or nothing.
+    ///
+    /// Gooch's colour, kc + Σ atten·rad·(½ + ½ n·l)·(kw − kc) + specular +
+    /// rim with kc = ¾ cool + ¼ base and kw = ¾ warm + ¼ base, regrouped
+    /// as ¾ cool + ¼ base + Σ atten·(1 + n·l)·(⅜ rad·(warm − cool)) + …:
+    /// kw − kc does not depend on the base colour, so colours from the
+    /// file add to the sum instead of multiplying it.
     pub fn of(lighting: &Lighting) -> Option<LaneLights> {
-        if lighting.model != Model::BlinnPhong
-            || lighting.sss.is_some()
-            || !(1..=4).contains(&lighting.lights.len())
-        {
+        let (model, gooch, bands) = match lighting.model {
+            Model::BlinnPhong => (BLINN_PHONG, None, 1.0),
+            Model::Cel { bands } => (CEL, None, bands),
+            Model::Gooch { warm, cool } => (GOOCH, Some((warm, cool)), 1.0),
+            Model::Normal => return None,
+        };
+        if lighting.sss.is_some() || !(1..=4).contains(&lighting.lights.len()) {
             return None;
         }
         let mut out = LaneLights {
+            model,
+            bands,
             lights: [LaneLight::default(); 4],
             count: lighting.lights.len(),
             points: false,
@@ -454,7 +474,9 @@ impl LaneLights {
             material: lighting.material,
         };
         let m = lighting.material;
-        if let Some((sky, ground)) = lighting.hemisphere {
+        if let Some((_, cool)) = gooch {
+            out.ambient = cool.map(|c| 0.75 * c);
+        } else if let Some((sky, ground)) = lighting.hemisphere {
             let i = m.ambient;
             out.ambient = [0, 1, 2].map(|k| i * (ground[k] + 0.5 * (sky[k] - ground[k])));
             out.ambient_up = Some([0, 1, 2].map(|k| i * 0.5 * (sky[k] - ground[k])));
@@ -469,7 +491,12 @@ impl LaneLights {
                 point,
                 v,
                 reach2,
-                diffuse: s.radiance.map(|c| c * (1.0 - m.ambient)),
+                diffuse: match gooch {
+                    Some((warm, cool)) => {
+                        [0, 1, 2].map(|k| s.radiance[k] * 0.375 * (warm[k] - cool[k]))
+                    }
+                    None => s.radiance.map(|c| c * (1.0 - m.ambient)),
+                },
                 glossy: s.radiance.map(|c| c * m.specular),
             };
             out.points |= o.point;
@@ -485,8 +512,14 @@ impl LaneLights {
     /// 14.35 → 14.27 M wasm fuel, 2000² 115.13 → 114.20 M, three lights
     /// 22.24 → 22.18 M). Folded per tile in `shade_lanes`: in the tile's
     /// own copy, the exponents were reloaded per light (three lights 22.68 M).
+    /// Gooch's base colour is a term of its own: ¼ of it joins the
+    /// constant.
     pub fn with_base(&self, base: [f32; 3]) -> LaneLights {
         let mut out = *self;
+        if self.model == GOOCH {
+            out.ambient = [0, 1, 2].map(|k| self.ambient[k] + 0.25 * base[k]);
+            return out;
+        }
         let times = |c: [f32; 3]| [0, 1, 2].map(|k| c[k] * base[k]);
         out.ambient = times(self.ambient);
         out.ambient_up = self.ambient_up.map(times);
@@ -508,7 +541,11 @@ impl LaneLights {
     /// exactly that many lights (1–4), their terms written out one after
     /// the other; 0: `self.count` of them, in a loop. `DEFAULT_POWERS`: the shininess is
     /// 32 (`Squarings(5)`) and the fresnel power 5 (`Int(5)`), computed
-    /// without a dispatch on them.
+    /// without a dispatch on them. `MODEL`: `self.model`; Gooch's diffuse
+    /// term is atten·(1 + n·l) times its factor, lit or not, and its base
+    /// colour adds to the sum (see [`of`](Self::of)); cel's n·l is
+    /// ⌈n·l · bands⌉ / bands and its highlight 1 where the power reaches ½,
+    /// 0 elsewhere, as in `light_many`.
     ///
     /// Regrouped against `light_many`, to fewer operations a chunk (bunny
     /// render of a cached model 500² 14.50 → 14.35 M wasm fuel, 2000²
@@ -516,7 +553,12 @@ impl LaneLights {
     /// radiance (`LaneLight::diffuse`, `glossy`), and n·h is n·l + n·v
     /// (n·v being the rim's too) over |l + v|.
     #[inline(always)]
-    pub fn light<const POINTS: bool, const COUNT: usize, const DEFAULT_POWERS: bool>(
+    pub fn light<
+        const POINTS: bool,
+        const COUNT: usize,
+        const DEFAULT_POWERS: bool,
+        const MODEL: u8,
+    >(
         &self,
         base: Option<[F4; 3]>,
         p: [F4; 3],
@@ -551,7 +593,19 @@ impl LaneLights {
             };
             let ndl = simd::dot(n, l);
             let lit = ndl.gt(zero);
-            add_lit(&mut diffuse, s.diffuse, ndl, atten, lit);
+            if MODEL == GOOCH {
+                let x = F4::splat(1.0).add(ndl);
+                let x = atten.map_or(x, |a| x.mul(a));
+                for k in 0..3 {
+                    diffuse[k] = diffuse[k].add(F4::splat(s.diffuse[k]).mul(x));
+                }
+            } else if MODEL == CEL {
+                let bands = F4::splat(self.bands);
+                let x = ndl.mul(bands).ceil().div(bands);
+                add_lit(&mut diffuse, s.diffuse, x, atten, lit);
+            } else {
+                add_lit(&mut diffuse, s.diffuse, ndl, atten, lit);
+            }
             if lit_spec {
                 let h = [l[0].add(v[0]), l[1].add(v[1]), l[2].add(v[2])];
                 let hinv = simd::dot(h, h).rsqrt_or_zero();
@@ -560,6 +614,11 @@ impl LaneLights {
                     pow_const::<32>(ndh)
                 } else {
                     m.shininess.pow_lanes(ndh)
+                };
+                let power = if MODEL == CEL {
+                    power.ge(F4::splat(0.5)).select_f(F4::splat(1.0), zero)
+                } else {
+                    power
                 };
                 add_lit(&mut spec, s.glossy, power, atten, lit);
             }
@@ -608,9 +667,10 @@ impl LaneLights {
             zero
         };
         let lit = simd::each3(|k| amb[k].add(diffuse[k]));
-        let lit = match base {
-            Some(base) => simd::each3(|k| base[k].mul(lit[k])),
-            None => lit,
+        let lit = match (base, MODEL) {
+            (Some(base), GOOCH) => simd::each3(|k| lit[k].add(F4::splat(0.25).mul(base[k]))),
+            (Some(base), _) => simd::each3(|k| base[k].mul(lit[k])),
+            (None, _) => lit,
         };
         simd::each3(|k| lit[k].add(spec[k]).add(rim))
     }
@@ -1240,7 +1300,8 @@ mod tests {
     fn the_lanes_are_the_general_path() {
         // One directional light, then 2 points and a directional light,
         // hemisphere and rim on: every lane gives what `light_many` gives
-        // for its own sample, lit, unlit and grazing.
+        // for its own sample, lit, unlit and grazing, in Blinn-Phong, cel
+        // and Gooch.
         let point = |position: [f32; 3], reach2: f32, radiance: [f32; 3]| Source {
             emitter: Emitter::Point { position, reach2 },
             radiance,
@@ -1256,8 +1317,15 @@ mod tests {
                 directional([0.0, 1.0, 0.0], [0.1, 0.1, 0.5]),
             ],
         ];
-        for (set, lights) in sets.into_iter().enumerate() {
+        let gooch = Model::Gooch {
+            warm: [0.9, 0.6, 0.1],
+            cool: [0.1, 0.2, 0.7],
+        };
+        for (set, lights, model) in sets.iter().enumerate().flat_map(|(i, l)| {
+            [Model::BlinnPhong, Model::Cel { bands: 3.0 }, gooch].map(|m| (i, l.clone(), m))
+        }) {
             p.lights = lights;
+            p.model = model;
             let lanes_of = LaneLights::of(&p).expect("points and directions go in lanes");
             assert_eq!(lanes_of.points, set == 1);
             let m = p.material;
@@ -1280,33 +1348,43 @@ mod tests {
                     |g: &dyn Fn(usize) -> Vec3| [f4(&|j| g(j).x), f4(&|j| g(j).y), f4(&|j| g(j).z)];
                 let (at, n, v) = (vec4(&|j| s[j].1), vec4(&|j| s[j].0), vec4(&|j| s[j].2));
                 let base = Some([0, 1, 2].map(|k| f4(&|j| s[j].3[k])));
-                let c = lanes_of
-                    .light::<true, 0, false>(base, at, n, v)
-                    .map(F4::lanes);
+                let light = |l: &LaneLights, base| match model {
+                    Model::Gooch { .. } => l.light::<true, 0, false, GOOCH>(base, at, n, v),
+                    Model::Cel { .. } => l.light::<true, 0, false, CEL>(base, at, n, v),
+                    _ => l.light::<true, 0, false, BLINN_PHONG>(base, at, n, v),
+                };
+                let c = light(&lanes_of, base).map(F4::lanes);
                 // One base for all four, folded into the factors.
                 let one = [0.3, 0.6, 0.9];
-                let folded = lanes_of.with_base(one);
-                let f = folded
-                    .light::<true, 0, false>(None, at, n, v)
-                    .map(F4::lanes);
+                let f = light(&lanes_of.with_base(one), None).map(F4::lanes);
+                let general = |base, at, n, v| match model {
+                    Model::Gooch { .. } => p.light_many::<GOOCH, false>(base, at, n, v, &m),
+                    Model::Cel { .. } => p.light_many::<CEL, false>(base, at, n, v, &m),
+                    _ => p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m),
+                };
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
-                    let want = p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m);
+                    let want = general(base, at, n, v);
                     let got = [c[0][j], c[1][j], c[2][j]];
-                    assert!(close(got, want, 1e-5), "{set} {i} {j}: {got:?} vs {want:?}");
-                    let want = p.light_many::<BLINN_PHONG, false>(one, at, n, v, &m);
+                    assert!(
+                        close(got, want, 1e-5),
+                        "{set} {model:?} {i} {j}: {got:?} vs {want:?}"
+                    );
+                    let want = general(one, at, n, v);
                     let got = [f[0][j], f[1][j], f[2][j]];
                     assert!(close(got, want, 1e-5), "{set} {i} {j}: {got:?} vs {want:?}");
                 }
             }
         }
-        // What does not go in lanes: a disk, five lights, translucency, cel.
+        // What does not go in lanes: a disk, five lights, normals.
+        p.model = Model::BlinnPhong;
         let disk = unit_disk();
         p.lights = vec![disk];
         assert!(LaneLights::of(&p).is_none());
         p.lights = vec![directional([0.0, 0.0, 1.0], [1.0; 3]); 5];
         assert!(LaneLights::of(&p).is_none());
         p.lights.truncate(1);
-        p.model = Model::Cel { bands: 3.0 };
+        assert!(LaneLights::of(&p).is_some());
+        p.model = Model::Normal;
         assert!(LaneLights::of(&p).is_none());
     }
 
