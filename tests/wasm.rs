@@ -255,6 +255,22 @@ fn parity_rubi_blender_ply() {
     );
 }
 
+/// Cel and Gooch on the lanes path: the bands' rounding up (`F4::ceil`:
+/// wasm's `f32x4.ceil` against `libm::ceilf`), the file's colours added
+/// in Gooch, a positional light.
+#[test]
+fn parity_cel_and_gooch_in_lanes() {
+    assert_parity(
+        "bunny.obj",
+        r#"{"up": [0, 1, 0], "shading": "cel", "cel_bands": 3, "specular": 0.6,
+            "lights": [{"type": "positional", "vector": [-0.1, 0.14, -0.04], "intensity": 2}]}"#,
+    );
+    assert_parity(
+        "rubi_blender.ply",
+        r#"{"azimuth": 45, "elevation": 25, "shading": "gooch", "projection": "orthographic"}"#,
+    );
+}
+
 /// The passes after shading that work in lanes (stroke, transparency with
 /// its fragments lit a span at a time, the premultiplied resolve at 4 × 4
 /// samples): the reference's per-group crankshaft, smaller, one of its
