@@ -11,6 +11,59 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
+/// Knot intervals of [`SrgbDecoder`]'s table over 0..=1.
+const DECODE_STEPS: usize = 4096;
+
+/// [`srgb_to_linear`] four values at a time without a `powf`: the linear
+/// segment as it is, the power segment's formula at 4097 knots, i/4096,
+/// and straight lines between them (the formula continued below the
+/// segment's start, 0.04045, where it is smooth, so that no chord spans
+/// the curve's kink). Its second derivative is at most 3.1, so a chord
+/// strays at most (1/4096)² / 8 · 3.1 = 2.3·10⁻⁸ from it, a third of an
+/// f32 step at 1; the knots are the curve rounded to f32 once (computed
+/// in f64: `srgb_to_linear`'s f32 steps before its `powf` cost it up to
+/// 6 f32 steps). For
+/// `shading: "normal"`, whose colour is decoded every sample: three
+/// `powf` a sample were 32.5 M of the bunny's 49.6 M wasm fuel.
+#[derive(Debug, PartialEq)]
+pub struct SrgbDecoder {
+    /// ((c + 0.055) / 1.055)^2.4 at the knots, and the last once more
+    /// (the chord from 1 has length 0).
+    knots: Vec<f32>,
+}
+
+/// The decoder's table, built once per process (4097 `powf`s).
+pub fn srgb_decoder() -> &'static SrgbDecoder {
+    static DECODER: std::sync::OnceLock<SrgbDecoder> = std::sync::OnceLock::new();
+    DECODER.get_or_init(SrgbDecoder::new)
+}
+
+impl SrgbDecoder {
+    fn new() -> Self {
+        let mut knots: Vec<f32> = (0..=DECODE_STEPS)
+            .map(|i| libm::pow((i as f64 / DECODE_STEPS as f64 + 0.055) / 1.055, 2.4) as f32)
+            .collect();
+        knots.push(knots[DECODE_STEPS]);
+        SrgbDecoder { knots }
+    }
+
+    /// Each lane decoded; lanes outside 0..=1 as their nearest end.
+    #[inline(always)]
+    pub fn decode4(&self, c: F4) -> F4 {
+        let c = c.max(F4::splat(0.0)).min(F4::splat(1.0));
+        let at = c.mul(F4::splat(DECODE_STEPS as f32)).lanes();
+        let lane = |x: f32| {
+            // 0..=4096, so `i + 1` is in the table.
+            let i = (x as usize).min(DECODE_STEPS);
+            let (a, b) = (self.knots[i], self.knots[i + 1]);
+            a + (b - a) * (x - i as f32)
+        };
+        let power = F4::new(lane(at[0]), lane(at[1]), lane(at[2]), lane(at[3]));
+        c.le(F4::splat(0.04045))
+            .select_f(c.div(F4::splat(12.92)), power)
+    }
+}
+
 /// Linear 0..=1 → sRGB-encoded 0..=1.
 pub fn linear_to_srgb(l: f32) -> f32 {
     if l <= 0.003_130_8 {
@@ -170,6 +223,53 @@ mod tests {
             let c = i as f32 / 1000.0;
             assert!((linear_to_srgb(srgb_to_linear(c)) - c).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn the_decoder_stays_on_the_curve() {
+        // 1.2 M values across 0..=1 (every knot among them): within the
+        // chords' 2.3e-8 and the chord's roundings (1.5 f32 steps) of the
+        // curve (in f64), the knots the curve rounded once, and the 8-bit
+        // code of the decoded value that of the curve's as often as
+        // `srgb_to_linear`'s is (6 of 1.2 M values are a code off with
+        // either, values a hair from a code's threshold).
+        let dec = srgb_decoder();
+        let enc = srgb_encoder();
+        let steps = 300 * DECODE_STEPS;
+        let (mut worst, mut codes, mut powf_codes) = (0f64, 0, 0);
+        for i in (0..=steps).step_by(4) {
+            let c = F4::new(0.0, 1.0, 2.0, 3.0)
+                .add(F4::splat(i as f32))
+                .mul(F4::splat(1.0 / steps as f32))
+                .min(F4::splat(1.0));
+            let got = dec.decode4(c).lanes();
+            for (c, got) in c.lanes().into_iter().zip(got) {
+                let want = srgb_to_linear(c);
+                let exact = libm::pow((c as f64 + 0.055) / 1.055, 2.4);
+                let exact = if c <= 0.04045 {
+                    c as f64 / 12.92
+                } else {
+                    exact
+                };
+                worst = worst.max((got as f64 - exact).abs() / (2.3e-8 + 1.8e-7 * exact));
+                let code = enc.encode(exact as f32);
+                codes += (enc.encode(got) != code) as usize;
+                powf_codes += (enc.encode(want) != code) as usize;
+            }
+        }
+        assert!(worst <= 1.0, "{worst} of the bound");
+        assert!(
+            codes <= powf_codes.max(2) && codes < 10,
+            "{codes} codes off the curve's ({powf_codes} with srgb_to_linear)"
+        );
+        for i in (0..=DECODE_STEPS).step_by(7) {
+            let c = i as f32 / DECODE_STEPS as f32;
+            let exact = libm::pow((c as f64 + 0.055) / 1.055, 2.4) as f32;
+            let exact = if c <= 0.04045 { c / 12.92 } else { exact };
+            assert_eq!(dec.decode4(F4::splat(c)).lanes()[0], exact, "{c}");
+        }
+        let ends = dec.decode4(F4::new(-0.5, 1.5, -0.0, 1.0)).lanes();
+        assert_eq!(ends, [0.0, 1.0, 0.0, 1.0]);
     }
 
     #[test]

@@ -255,11 +255,12 @@ fn parity_rubi_blender_ply() {
     );
 }
 
-/// Cel and Gooch on the lanes path: the bands' rounding up (`F4::ceil`:
-/// wasm's `f32x4.ceil` against `libm::ceilf`), the file's colours added
-/// in Gooch, a positional light.
+/// Cel, Gooch and normal shading on the lanes path: the bands' rounding up
+/// (`F4::ceil`: wasm's `f32x4.ceil` against `libm::ceilf`), the file's
+/// colours added in Gooch, a positional light, the normal's colour decoded
+/// by table at 4 × 4 samples.
 #[test]
-fn parity_cel_and_gooch_in_lanes() {
+fn parity_cel_gooch_and_normal_in_lanes() {
     assert_parity(
         "bunny.obj",
         r#"{"up": [0, 1, 0], "shading": "cel", "cel_bands": 3, "specular": 0.6,
@@ -268,6 +269,10 @@ fn parity_cel_and_gooch_in_lanes() {
     assert_parity(
         "rubi_blender.ply",
         r#"{"azimuth": 45, "elevation": 25, "shading": "gooch", "projection": "orthographic"}"#,
+    );
+    assert_parity(
+        "teapot.obj",
+        r#"{"up": [0, 1, 0], "shading": "normal", "antialias": 4, "width": 160, "height": 120}"#,
     );
 }
 

@@ -25,7 +25,7 @@ use glam::Vec3;
 use super::raster::{background_end, run_end, Setup, BACK_FACING, IDENTITY, NONE, ONE, SWAPPED};
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::lighting::{
-    unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH,
+    unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH, NORMAL,
 };
 use crate::shading::{Lighting, Material, Surface};
 use crate::simd::{self, F4};
@@ -1023,11 +1023,12 @@ fn shade_lanes(
     });
 }
 
-/// [`shade_lanes`] in the cel and the Gooch models: any light count and
-/// exponents, the generic copies only (bunny 500² close up as in the
-/// reference, render of a cached model against the per-sample path:
-/// `shading: "gooch"` 29.90 → 13.02 M wasm fuel, `"cel"` 40.71 → 14.92 M;
-/// the default's dispatch 620 fuel dearer, the plugin 67 KB larger).
+/// [`shade_lanes`] in the cel, the Gooch and the normal models: any light
+/// count and exponents, the generic copies only (bunny 500² close up as in
+/// the reference, render of a cached model against the per-sample path:
+/// `shading: "gooch"` 29.90 → 13.02 M wasm fuel, `"cel"` 40.71 → 14.92 M,
+/// `"normal"` 52.10 → 14.74 M; the default's dispatch and the larger
+/// `LaneLights` 1.1k fuel dearer, the plugin 73 KB larger).
 type TileFn = fn(
     &Setup,
     &Surface,
@@ -1062,10 +1063,12 @@ fn shade_lanes_other(
             }
         };
     }
-    let case: TileFn = if ctx.lights.model == CEL {
-        cases!(CEL)
-    } else {
-        cases!(GOOCH)
+    let case: TileFn = match ctx.lights.model {
+        CEL => cases!(CEL),
+        GOOCH => cases!(GOOCH),
+        // Unlit, uncoloured: no point or colour quantities to step.
+        _ if perspective => shade_lanes_tile::<true, false, false, 0, false, NORMAL>,
+        _ => shade_lanes_tile::<false, false, false, 0, false, NORMAL>,
     };
     with_lane_tris(|cache| std::hint::black_box(case)(setup, surface, ctx, rect, ids, out, cache));
 }
@@ -1296,7 +1299,7 @@ mod tests {
     /// Shades the sheet under the default camera (`near`: from just above
     /// it, so that the near plane cuts the triangles under the eye) through
     /// the lanes path and through the scalar every-light path, in `model`
-    /// (Blinn-Phong, cel or Gooch); returns the largest difference.
+    /// (Blinn-Phong, cel, Gooch or normal); returns the largest difference.
     fn lanes_against_scalar(
         model: Model,
         lights: Vec<Source>,
@@ -1379,6 +1382,16 @@ mod tests {
             } else if let Model::Cel { .. } = model {
                 let many = Many::<CEL, false>(&params);
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            } else if model == Model::Normal {
+                shade_run(
+                    &setup,
+                    &surface,
+                    &params,
+                    rect,
+                    &ids,
+                    out,
+                    &Normals(&params),
+                );
             } else {
                 let many = Many::<BLINN_PHONG, false>(&params);
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
@@ -1447,7 +1460,12 @@ mod tests {
         };
         // The default exponents (their own code) and others; Gooch has
         // the generic copies only.
-        for model in [Model::BlinnPhong, Model::Cel { bands: 4.0 }, gooch] {
+        for model in [
+            Model::BlinnPhong,
+            Model::Cel { bands: 4.0 },
+            gooch,
+            Model::Normal,
+        ] {
             for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
                 for lights in [&key, &two, &three, &four, &two_directional] {
                     for colors in [false, true] {

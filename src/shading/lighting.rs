@@ -6,7 +6,7 @@ use glam::{DVec3, Vec3};
 use crate::simd::{self, F4, U4};
 
 use crate::camera::{local_bounds, Camera};
-use crate::color::decode_rgb;
+use crate::color::{decode_rgb, srgb_decoder, SrgbDecoder};
 use crate::config::{Config, LightKind, Rgb, Shading};
 use crate::geometry::Mesh;
 
@@ -419,6 +419,8 @@ pub struct LaneLights {
     pub model: u8,
     /// Cel's bands (1 in the other models).
     pub bands: f32,
+    /// `NORMAL` in the linear space: the normal's colour decoded by table.
+    pub decoder: Option<&'static SrgbDecoder>,
     pub lights: [LaneLight; 4],
     pub count: usize,
     /// Some light has a position: the shaded point matters.
@@ -444,7 +446,8 @@ impl LaneLights {
     /// The lanes' lights of `lighting`, when it is Blinn-Phong, cel or
     /// Gooch without translucency under 1–4 directional or point lights.
     /// Cel is Blinn-Phong with n·l rounded up to a band and the highlight
-    /// all or nothing.
+    /// all or nothing. `shading: "normal"` (unlit: any lights) is
+    /// [`NORMAL`].
     ///
     /// Gooch's colour, kc + Σ atten·rad·(½ + ½ n·l)·(kw − kc) + specular +
     /// rim with kc = ¾ cool + ¼ base and kw = ¾ warm + ¼ base, regrouped
@@ -456,7 +459,21 @@ impl LaneLights {
             Model::BlinnPhong => (BLINN_PHONG, None, 1.0),
             Model::Cel { bands } => (CEL, None, bands),
             Model::Gooch { warm, cool } => (GOOCH, Some((warm, cool)), 1.0),
-            Model::Normal => return None,
+            Model::Normal => {
+                return Some(LaneLights {
+                    model: NORMAL,
+                    bands: 1.0,
+                    decoder: lighting.space.linear.then(srgb_decoder),
+                    lights: [LaneLight::default(); 4],
+                    count: 0,
+                    points: false,
+                    ambient: [0.0; 3],
+                    ambient_up: None,
+                    up: lighting.up,
+                    fresnel: lighting.fresnel,
+                    material: lighting.material,
+                })
+            }
         };
         if lighting.sss.is_some() || !(1..=4).contains(&lighting.lights.len()) {
             return None;
@@ -464,6 +481,7 @@ impl LaneLights {
         let mut out = LaneLights {
             model,
             bands,
+            decoder: None,
             lights: [LaneLight::default(); 4],
             count: lighting.lights.len(),
             points: false,
@@ -545,7 +563,9 @@ impl LaneLights {
     /// term is atten·(1 + n·l) times its factor, lit or not, and its base
     /// colour adds to the sum (see [`of`](Self::of)); cel's n·l is
     /// ⌈n·l · bands⌉ / bands and its highlight 1 where the power reaches ½,
-    /// 0 elsewhere, as in `light_many`.
+    /// 0 elsewhere, as in `light_many`; `NORMAL`'s is (n + 1) / 2 in the
+    /// lighting space ([`Lighting::normal_rgb`], decoded by
+    /// [`SrgbDecoder`]).
     ///
     /// Regrouped against `light_many`, to fewer operations a chunk (bunny
     /// render of a cached model 500² 14.50 → 14.35 M wasm fuel, 2000²
@@ -565,6 +585,14 @@ impl LaneLights {
         n: [F4; 3],
         v: [F4; 3],
     ) -> [F4; 3] {
+        if MODEL == NORMAL {
+            let half = F4::splat(0.5);
+            let c = simd::each3(|k| half.add(half.mul(n[k])));
+            return match self.decoder {
+                Some(d) => c.map(|c| d.decode4(c)),
+                None => c,
+            };
+        }
         let zero = F4::zero();
         let m = &self.material;
         let lit_spec = m.specular > 0.0;
@@ -680,6 +708,8 @@ impl LaneLights {
 pub const BLINN_PHONG: u8 = 0;
 pub const CEL: u8 = 1;
 pub const GOOCH: u8 = 2;
+/// `shading: "normal"` on the lanes path ([`LaneLights::light`] only).
+pub const NORMAL: u8 = 3;
 
 /// The key light of the fast path: one directional light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1375,7 +1405,8 @@ mod tests {
                 }
             }
         }
-        // What does not go in lanes: a disk, five lights, normals.
+        // What does not go in lanes: a disk, five lights; normals do,
+        // whatever the lights (unlit).
         p.model = Model::BlinnPhong;
         let disk = unit_disk();
         p.lights = vec![disk];
@@ -1385,7 +1416,8 @@ mod tests {
         p.lights.truncate(1);
         assert!(LaneLights::of(&p).is_some());
         p.model = Model::Normal;
-        assert!(LaneLights::of(&p).is_none());
+        p.lights = vec![disk];
+        assert_eq!(LaneLights::of(&p).map(|l| l.model), Some(NORMAL));
     }
 
     #[test]
