@@ -1,6 +1,6 @@
 """Times real Typst compiles of documents with Maquette renders, each in a fresh process.
 
-    python3 bench/typst_compile.py [--runs N] [--compare OLD.wasm]
+    python3 bench/typst_compile.py [--runs N] [--compare OLD.wasm] [--only TEXT]
 
 What an author waits for: the PyPI `typst` module (the Typst compiler, which
 runs the plugin in wasmi) compiles a one-page PDF that renders the bunny
@@ -11,7 +11,9 @@ every compile gets a new process; the time is taken inside it, around
 the median and the spread of N runs (default 7), and the median over the
 empty page. `--compare` times every document with another build of the
 plugin too (say `git show f04c0ed:typst/maquette.wasm > old.wasm`),
-interleaved with this one's, and adds its median. A measurement, not a test.
+interleaved with this one's, and adds its median. `--only` times the
+documents whose name contains TEXT (and the empty page). A measurement,
+not a test.
 """
 
 import argparse
@@ -45,6 +47,12 @@ DOCS = {
     '#render-obj(skull-brain, azimuth: 270, up: (0,1,0), distance: 200,'
     ' highlight: ("Skull": (color: "#e8e8e8"), "Brain": (color: "#ee69b4")),'
     ' xray_opacity: 0.3, mode: "x-ray")\n',
+    # The reference's "Shading Models" close-up in the other models.
+    **{
+        f"bunny close-up, shading {m}": '#render-obj(read("data/bunny.obj"), up: (0, 1, 0),'
+        f' azimuth: 180, distance: 0.25, shading: "{m}")\n'
+        for m in ("gooch", "cel", "normal")
+    },
 }
 
 # Runs in the child: install the package, compile once, print the seconds.
@@ -83,14 +91,16 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=7)
     parser.add_argument("--compare", metavar="OLD.wasm", help="also time this build of the plugin")
+    parser.add_argument("--only", metavar="TEXT", help="only the documents whose name contains TEXT")
     args = parser.parse_args()
     import typst  # noqa: F401  (fail early if the module is missing)
 
     plugins = [None] + ([str(pathlib.Path(args.compare).resolve())] if args.compare else [])
-    times = {(name, p): [] for name in DOCS for p in plugins}
+    docs = {n: b for n, b in DOCS.items() if n == "empty page" or args.only is None or args.only in n}
+    times = {(name, p): [] for name in docs for p in plugins}
     # Interleaved, so a change in the machine's load touches every row alike.
     for _ in range(args.runs):
-        for name, body in DOCS.items():
+        for name, body in docs.items():
             for p in plugins:
                 times[name, p].append(time_once(body, p) * 1000)
     empty = statistics.median(times["empty page", None])
@@ -102,7 +112,7 @@ def main() -> int:
         rule += "---:|"
     print(head)
     print(rule)
-    for name in DOCS:
+    for name in docs:
         ts = times[name, None]
         med = statistics.median(ts)
         over = "—" if name == "empty page" else f"{med - empty:+.0f}"

@@ -206,6 +206,22 @@ fn suite() -> Vec<Case> {
             false,
         ),
     ]
+    .into_iter()
+    .chain(["gooch", "cel", "normal"].map(|shading| {
+        // The reference's "Shading Models" close-up of the bunny, in the
+        // models other than the default's.
+        case(
+            &format!("bunny close-up, shading {shading}"),
+            bunny,
+            y_up(opts(&[
+                ("azimuth", json!(180)),
+                ("distance", json!(0.25)),
+                ("shading", json!(shading)),
+            ])),
+            false,
+        )
+    }))
+    .collect()
 }
 
 /// What one case measured.
