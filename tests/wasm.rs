@@ -255,12 +255,13 @@ fn parity_rubi_blender_ply() {
     );
 }
 
-/// Cel, Gooch and normal shading on the lanes path: the bands' rounding up
-/// (`F4::ceil`: wasm's `f32x4.ceil` against `libm::ceilf`), the file's
-/// colours added in Gooch, a positional light, the normal's colour decoded
-/// by table at 4 × 4 samples.
+/// Cel, Gooch, normal shading and `sss` on the lanes path: the bands'
+/// rounding up (`F4::ceil`: wasm's `f32x4.ceil` against `libm::ceilf`), the
+/// file's colours added in Gooch, a positional light, the normal's colour
+/// decoded by table at 4 × 4 samples, the reference's `sss` example (its
+/// power 3.5 as x³·√x).
 #[test]
-fn parity_cel_gooch_and_normal_in_lanes() {
+fn parity_of_the_other_models_in_lanes() {
     assert_parity(
         "bunny.obj",
         r#"{"up": [0, 1, 0], "shading": "cel", "cel_bands": 3, "specular": 0.6,
@@ -273,6 +274,11 @@ fn parity_cel_gooch_and_normal_in_lanes() {
     assert_parity(
         "teapot.obj",
         r#"{"up": [0, 1, 0], "shading": "normal", "antialias": 4, "width": 160, "height": 120}"#,
+    );
+    assert_parity(
+        "bunny.obj",
+        r##"{"up": [0, 1, 0], "azimuth": 180, "distance": 0.25, "sss": {"intensity": 4, "power": 3.5, "distortion": 0.2},
+            "lights": [{"type": "positional", "vector": [-0.1, 0.14, -0.04], "color": "#ff0000", "intensity": 3}]}"##,
     );
 }
 

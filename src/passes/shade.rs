@@ -26,6 +26,7 @@ use super::raster::{background_end, run_end, Setup, BACK_FACING, IDENTITY, NONE,
 use crate::graph::{Format, Graph, PlaneId, Scope};
 use crate::shading::lighting::{
     unit, Exponent, KeyLight, LaneLights, LightPack, Model, BLINN_PHONG, CEL, GOOCH, NORMAL,
+    SSS_BLINN_PHONG,
 };
 use crate::shading::{Lighting, Material, Surface};
 use crate::simd::{self, F4};
@@ -1023,12 +1024,14 @@ fn shade_lanes(
     });
 }
 
-/// [`shade_lanes`] in the cel, the Gooch and the normal models: any light
-/// count and exponents, the generic copies only (bunny 500² close up as in
-/// the reference, render of a cached model against the per-sample path:
-/// `shading: "gooch"` 29.90 → 13.02 M wasm fuel, `"cel"` 40.71 → 14.92 M,
-/// `"normal"` 52.10 → 14.74 M; the default's dispatch and the larger
-/// `LaneLights` 1.1k fuel dearer, the plugin 73 KB larger).
+/// [`shade_lanes`] in the cel, the Gooch and the normal models and
+/// Blinn-Phong with `sss`: any light count and exponents, the generic
+/// copies only (bunny 500² close up as in the reference, render of a
+/// cached model against the per-sample path: the reference's `sss`
+/// example 46.20 → 36.20 M wasm fuel (19.24 M with its power 3.5 as
+/// `Exponent::HalfInt`), `shading: "gooch"` 29.90 → 13.02 M, `"cel"`
+/// 40.71 → 14.92 M, `"normal"` 52.10 → 14.74 M; the plugin 120 KB larger,
+/// the default's render 13k fuel cheaper by the code's new layout).
 type TileFn = fn(
     &Setup,
     &Surface,
@@ -1066,6 +1069,7 @@ fn shade_lanes_other(
     let case: TileFn = match ctx.lights.model {
         CEL => cases!(CEL),
         GOOCH => cases!(GOOCH),
+        SSS_BLINN_PHONG => cases!(SSS_BLINN_PHONG),
         // Unlit, uncoloured: no point or colour quantities to step.
         _ if perspective => shade_lanes_tile::<true, false, false, 0, false, NORMAL>,
         _ => shade_lanes_tile::<false, false, false, 0, false, NORMAL>,
@@ -1264,7 +1268,7 @@ mod tests {
     use crate::geometry::{Mesh, MeshBuilder};
     use crate::graph::FrameSize;
     use crate::passes::raster::{rasterize_tile, RasterParams};
-    use crate::shading::lighting::{Emitter, Source};
+    use crate::shading::lighting::{Emitter, Source, Translucency};
     use crate::shading::Exponent;
 
     /// A bumpy 12 × 12-quad sheet facing +z, about 2 across, with vertex colours.
@@ -1299,9 +1303,10 @@ mod tests {
     /// Shades the sheet under the default camera (`near`: from just above
     /// it, so that the near plane cuts the triangles under the eye) through
     /// the lanes path and through the scalar every-light path, in `model`
-    /// (Blinn-Phong, cel, Gooch or normal); returns the largest difference.
+    /// (Blinn-Phong, with `sss` or not, cel, Gooch or normal); returns the
+    /// largest difference.
     fn lanes_against_scalar(
-        model: Model,
+        (model, sss): (Model, bool),
         lights: Vec<Source>,
         colors: bool,
         perspective: bool,
@@ -1343,6 +1348,11 @@ mod tests {
         }
         let mut params = Lighting::new(&config, &camera, &mesh);
         params.model = model;
+        params.sss = sss.then_some(Translucency {
+            intensity: 2.0,
+            power: Exponent::new(3.5),
+            distortion: 0.2,
+        });
         params.lights = lights;
         params.material = Material::new(0.5, shininess, 0.15);
         params.hemisphere = Some(([0.8, 0.8, 1.0], [0.4, 0.3, 0.2]));
@@ -1381,6 +1391,9 @@ mod tests {
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
             } else if let Model::Cel { .. } = model {
                 let many = Many::<CEL, false>(&params);
+                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            } else if sss {
+                let many = Many::<BLINN_PHONG, true>(&params);
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
             } else if model == Model::Normal {
                 shade_run(
@@ -1460,12 +1473,14 @@ mod tests {
         };
         // The default exponents (their own code) and others; Gooch has
         // the generic copies only.
-        for model in [
-            Model::BlinnPhong,
-            Model::Cel { bands: 4.0 },
-            gooch,
-            Model::Normal,
-        ] {
+        let models = [
+            (Model::BlinnPhong, false),
+            (Model::BlinnPhong, true),
+            (Model::Cel { bands: 4.0 }, false),
+            (gooch, false),
+            (Model::Normal, false),
+        ];
+        for model in models {
             for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
                 for lights in [&key, &two, &three, &four, &two_directional] {
                     for colors in [false, true] {

@@ -48,6 +48,10 @@ pub enum Exponent {
     /// `x^(2^k)`: k squarings (the default shininess 32, fresnel 5 is `Int`).
     Squarings(u32),
     Int(u32),
+    /// `x^(k + ½)` as `x^k · √x` (√ is exact in IEEE arithmetic): the
+    /// reference's `sss` power 3.5 took four `powf` a chunk (its example,
+    /// render of a cached model 36.20 → 19.24 M wasm fuel).
+    HalfInt(u32),
     Real(f32),
 }
 
@@ -57,6 +61,8 @@ impl Exponent {
             Exponent::Squarings((n as u32).trailing_zeros())
         } else if n == n.floor() && (0.0..=1024.0).contains(&n) {
             Exponent::Int(n as u32)
+        } else if n - 0.5 == (n - 0.5).floor() && (0.0..=1024.0).contains(&(n - 0.5)) {
+            Exponent::HalfInt((n - 0.5) as u32)
         } else {
             Exponent::Real(n)
         }
@@ -72,17 +78,8 @@ impl Exponent {
                 }
                 y
             }
-            Exponent::Int(mut e) => {
-                let (mut base, mut acc) = (x, 1.0f32);
-                while e > 0 {
-                    if e & 1 == 1 {
-                        acc *= base;
-                    }
-                    base *= base;
-                    e >>= 1;
-                }
-                acc
-            }
+            Exponent::Int(e) => int_pow(x, e),
+            Exponent::HalfInt(e) => int_pow(x, e) * x.sqrt(),
             Exponent::Real(n) => libm::powf(x, n),
         }
     }
@@ -107,6 +104,7 @@ impl Exponent {
             }
             Exponent::Int(5) => pow_const::<5>(x),
             Exponent::Int(e) => pow_loop(x, e),
+            Exponent::HalfInt(e) => pow_loop(x, e).mul(x.sqrt()),
             // Through an opaque function pointer, which no optimiser
             // inlines: inlined, this arm's four `powf` calls sat in a block
             // of the loop body that wasmi charged every chunk whatever the
@@ -131,6 +129,20 @@ impl Exponent {
             _ => x.map(|v| self.pow(v)),
         }
     }
+}
+
+/// `x^e` by the binary method (square and multiply).
+#[inline(always)]
+fn int_pow(x: f32, mut e: u32) -> f32 {
+    let (mut base, mut acc) = (x, 1.0f32);
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        e >>= 1;
+    }
+    acc
 }
 
 /// `x^E` by [`Exponent::pow`]'s binary method, unrolled for a constant
@@ -392,6 +404,9 @@ pub struct LaneLight {
     pub diffuse: [f32; 3],
     /// Radiance × specular: the factor of the highlight's power.
     pub glossy: [f32; 3],
+    /// Radiance: the factor of `sss`'s glow (times the base colour when
+    /// folded in, as `diffuse`).
+    pub glow: [f32; 3],
 }
 
 /// [`LaneLights::light`]'s sum of one light's term, diffuse or
@@ -408,15 +423,25 @@ fn add_lit(acc: &mut [F4; 3], factor: [f32; 3], x: F4, atten: Option<F4>, lit: U
     }
 }
 
+/// No translucency: [`LaneLights::sss`] outside `SSS_BLINN_PHONG`.
+const NO_SSS: Translucency = Translucency {
+    intensity: 0.0,
+    power: Exponent::Int(1),
+    distortion: 0.0,
+};
+
 /// One to four directional or point lights of the Blinn-Phong, the cel or
 /// the Gooch model, for [`LaneLights::light`]: four samples at once, one per lane.
 /// (Kept scalar and splatted per chunk: splatted once per tile into v128
 /// values, bunny 500² `shade` went from 14.7 to 16.5 M wasm fuel.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LaneLights {
-    /// [`BLINN_PHONG`], [`CEL`] or [`GOOCH`]: the `MODEL` that
-    /// [`light`](Self::light) must be called with.
+    /// [`BLINN_PHONG`], [`SSS_BLINN_PHONG`], [`CEL`], [`GOOCH`] or
+    /// [`NORMAL`]: the `MODEL` that [`light`](Self::light) must be called
+    /// with.
     pub model: u8,
+    /// `SSS_BLINN_PHONG`'s translucency (`sss`).
+    pub sss: Translucency,
     /// Cel's bands (1 in the other models).
     pub bands: f32,
     /// `NORMAL` in the linear space: the normal's colour decoded by table.
@@ -443,8 +468,9 @@ pub struct LaneLights {
 }
 
 impl LaneLights {
-    /// The lanes' lights of `lighting`, when it is Blinn-Phong, cel or
-    /// Gooch without translucency under 1–4 directional or point lights.
+    /// The lanes' lights of `lighting`, when it is Blinn-Phong (with or
+    /// without translucency), cel or Gooch (without) under 1–4
+    /// directional or point lights.
     /// Cel is Blinn-Phong with n·l rounded up to a band and the highlight
     /// all or nothing. `shading: "normal"` (unlit: any lights) is
     /// [`NORMAL`].
@@ -456,12 +482,14 @@ impl LaneLights {
     /// file add to the sum instead of multiplying it.
     pub fn of(lighting: &Lighting) -> Option<LaneLights> {
         let (model, gooch, bands) = match lighting.model {
+            Model::BlinnPhong if lighting.sss.is_some() => (SSS_BLINN_PHONG, None, 1.0),
             Model::BlinnPhong => (BLINN_PHONG, None, 1.0),
             Model::Cel { bands } => (CEL, None, bands),
             Model::Gooch { warm, cool } => (GOOCH, Some((warm, cool)), 1.0),
             Model::Normal => {
                 return Some(LaneLights {
                     model: NORMAL,
+                    sss: NO_SSS,
                     bands: 1.0,
                     decoder: lighting.space.linear.then(srgb_decoder),
                     lights: [LaneLight::default(); 4],
@@ -475,11 +503,14 @@ impl LaneLights {
                 })
             }
         };
-        if lighting.sss.is_some() || !(1..=4).contains(&lighting.lights.len()) {
+        if (lighting.sss.is_some() && model != SSS_BLINN_PHONG)
+            || !(1..=4).contains(&lighting.lights.len())
+        {
             return None;
         }
         let mut out = LaneLights {
             model,
+            sss: lighting.sss.unwrap_or(NO_SSS),
             bands,
             decoder: None,
             lights: [LaneLight::default(); 4],
@@ -516,6 +547,7 @@ impl LaneLights {
                     None => s.radiance.map(|c| c * (1.0 - m.ambient)),
                 },
                 glossy: s.radiance.map(|c| c * m.specular),
+                glow: s.radiance,
             };
             out.points |= o.point;
         }
@@ -543,6 +575,7 @@ impl LaneLights {
         out.ambient_up = self.ambient_up.map(times);
         for l in &mut out.lights {
             l.diffuse = times(l.diffuse);
+            l.glow = times(l.glow);
         }
         out
     }
@@ -563,7 +596,10 @@ impl LaneLights {
     /// term is atten·(1 + n·l) times its factor, lit or not, and its base
     /// colour adds to the sum (see [`of`](Self::of)); cel's n·l is
     /// ⌈n·l · bands⌉ / bands and its highlight 1 where the power reaches ½,
-    /// 0 elsewhere, as in `light_many`; `NORMAL`'s is (n + 1) / 2 in the
+    /// 0 elsewhere, as in `light_many`; `SSS_BLINN_PHONG` adds each
+    /// light's glow, atten · intensity · saturate(v · −(l + n·distortion))^power
+    /// times its factor, lit or not, to the ambient and diffuse terms that
+    /// the base colour multiplies; `NORMAL`'s is (n + 1) / 2 in the
     /// lighting space ([`Lighting::normal_rgb`], decoded by
     /// [`SrgbDecoder`]).
     ///
@@ -603,6 +639,7 @@ impl LaneLights {
         // of a cached model 15.39 → 15.21 M fuel). Only a zero's sign can differ
         // from starting at +0, which no later step distinguishes.
         let (mut diffuse, mut spec) = ([F4::splat(-0.0); 3], [F4::splat(-0.0); 3]);
+        let mut glow = [F4::splat(-0.0); 3];
         let mut term = |s: &LaneLight| {
             let (l, atten) = if POINTS && s.point {
                 let t = [
@@ -621,6 +658,17 @@ impl LaneLights {
             };
             let ndl = simd::dot(n, l);
             let lit = ndl.gt(zero);
+            if MODEL == SSS_BLINN_PHONG {
+                // v · −(l + n·d) = −(l·v + d·(n·v))
+                let t = &self.sss;
+                let back = simd::dot(l, v).add(F4::splat(t.distortion).mul(ndv));
+                let x = zero.sub(back).max(zero).min(F4::splat(1.0));
+                let x = F4::splat(t.intensity).mul(t.power.pow_lanes(x));
+                let x = atten.map_or(x, |a| x.mul(a));
+                for k in 0..3 {
+                    glow[k] = glow[k].add(F4::splat(s.glow[k]).mul(x));
+                }
+            }
             if MODEL == GOOCH {
                 let x = F4::splat(1.0).add(ndl);
                 let x = atten.map_or(x, |a| x.mul(a));
@@ -695,6 +743,11 @@ impl LaneLights {
             zero
         };
         let lit = simd::each3(|k| amb[k].add(diffuse[k]));
+        let lit = if MODEL == SSS_BLINN_PHONG {
+            simd::each3(|k| lit[k].add(glow[k]))
+        } else {
+            lit
+        };
         let lit = match (base, MODEL) {
             (Some(base), GOOCH) => simd::each3(|k| lit[k].add(F4::splat(0.25).mul(base[k]))),
             (Some(base), _) => simd::each3(|k| base[k].mul(lit[k])),
@@ -710,6 +763,9 @@ pub const CEL: u8 = 1;
 pub const GOOCH: u8 = 2;
 /// `shading: "normal"` on the lanes path ([`LaneLights::light`] only).
 pub const NORMAL: u8 = 3;
+/// Blinn-Phong with `sss`'s glow, on the lanes path ([`LaneLights::light`]
+/// only).
+pub const SSS_BLINN_PHONG: u8 = 4;
 
 /// The key light of the fast path: one directional light.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1330,8 +1386,8 @@ mod tests {
     fn the_lanes_are_the_general_path() {
         // One directional light, then 2 points and a directional light,
         // hemisphere and rim on: every lane gives what `light_many` gives
-        // for its own sample, lit, unlit and grazing, in Blinn-Phong, cel
-        // and Gooch.
+        // for its own sample, lit, unlit and grazing, in Blinn-Phong (with
+        // `sss` too), cel and Gooch.
         let point = |position: [f32; 3], reach2: f32, radiance: [f32; 3]| Source {
             emitter: Emitter::Point { position, reach2 },
             radiance,
@@ -1351,11 +1407,24 @@ mod tests {
             warm: [0.9, 0.6, 0.1],
             cool: [0.1, 0.2, 0.7],
         };
-        for (set, lights, model) in sets.iter().enumerate().flat_map(|(i, l)| {
-            [Model::BlinnPhong, Model::Cel { bands: 3.0 }, gooch].map(|m| (i, l.clone(), m))
-        }) {
+        let models = [
+            (Model::BlinnPhong, false),
+            (Model::BlinnPhong, true),
+            (Model::Cel { bands: 3.0 }, false),
+            (gooch, false),
+        ];
+        for (set, lights, (model, sss)) in sets
+            .iter()
+            .enumerate()
+            .flat_map(|(i, l)| models.map(|m| (i, l.clone(), m)))
+        {
             p.lights = lights;
             p.model = model;
+            p.sss = sss.then_some(Translucency {
+                intensity: 2.0,
+                power: Exponent::new(3.5),
+                distortion: 0.2,
+            });
             let lanes_of = LaneLights::of(&p).expect("points and directions go in lanes");
             assert_eq!(lanes_of.points, set == 1);
             let m = p.material;
@@ -1381,6 +1450,7 @@ mod tests {
                 let light = |l: &LaneLights, base| match model {
                     Model::Gooch { .. } => l.light::<true, 0, false, GOOCH>(base, at, n, v),
                     Model::Cel { .. } => l.light::<true, 0, false, CEL>(base, at, n, v),
+                    _ if sss => l.light::<true, 0, false, SSS_BLINN_PHONG>(base, at, n, v),
                     _ => l.light::<true, 0, false, BLINN_PHONG>(base, at, n, v),
                 };
                 let c = light(&lanes_of, base).map(F4::lanes);
@@ -1390,6 +1460,7 @@ mod tests {
                 let general = |base, at, n, v| match model {
                     Model::Gooch { .. } => p.light_many::<GOOCH, false>(base, at, n, v, &m),
                     Model::Cel { .. } => p.light_many::<CEL, false>(base, at, n, v, &m),
+                    _ if sss => p.light_many::<BLINN_PHONG, true>(base, at, n, v, &m),
                     _ => p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m),
                 };
                 for (j, &(n, at, v, base)) in s.iter().enumerate() {
@@ -1401,12 +1472,23 @@ mod tests {
                     );
                     let want = general(one, at, n, v);
                     let got = [f[0][j], f[1][j], f[2][j]];
-                    assert!(close(got, want, 1e-5), "{set} {i} {j}: {got:?} vs {want:?}");
+                    assert!(
+                        close(got, want, 1e-5),
+                        "{set} {model:?} {sss} {i} {j}: {got:?} vs {want:?}"
+                    );
                 }
             }
         }
-        // What does not go in lanes: a disk, five lights; normals do,
-        // whatever the lights (unlit).
+        // What does not go in lanes: a disk, five lights, `sss` but in
+        // Blinn-Phong; normals do, whatever the lights (unlit).
+        p.model = Model::Cel { bands: 2.0 };
+        p.sss = Some(Translucency {
+            intensity: 1.0,
+            power: Exponent::new(2.0),
+            distortion: 0.0,
+        });
+        assert!(LaneLights::of(&p).is_none(), "cel with sss");
+        p.sss = None;
         p.model = Model::BlinnPhong;
         let disk = unit_disk();
         p.lights = vec![disk];
@@ -1734,6 +1816,23 @@ mod tests {
         assert_eq!(Exponent::new(1.0), Exponent::Squarings(0));
         assert_eq!(Exponent::new(0.0), Exponent::Int(0));
         assert_eq!(Exponent::new(5.0), Exponent::Int(5));
+        assert_eq!(Exponent::new(3.5), Exponent::HalfInt(3));
+        assert_eq!(Exponent::new(0.5), Exponent::HalfInt(0));
+        assert_eq!(Exponent::new(3.25), Exponent::Real(3.25));
+        assert_eq!(Exponent::new(-1.5), Exponent::Real(-1.5));
+        for &n in &[0.5f32, 1.5, 3.5, 20.5] {
+            for i in 0..=20 {
+                let x = i as f32 / 20.0;
+                let (got, want) = (Exponent::new(n).pow(x), x.powf(n));
+                // A few roundings of the multiplies: 20.5 takes eight.
+                assert!(
+                    (got - want).abs() <= 1.5e-6 * want,
+                    "{x}^{n}: {got} vs {want}"
+                );
+                let lanes = Exponent::new(n).pow_lanes(F4::splat(x)).lanes()[0];
+                assert_eq!(lanes.to_bits(), got.to_bits(), "{x}^{n} in lanes");
+            }
+        }
         for &n in &[1.0f32, 2.0, 5.0, 32.0, 64.0, 100.0] {
             for i in 0..=20 {
                 let x = i as f32 / 20.0;
