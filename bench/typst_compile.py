@@ -47,6 +47,9 @@ DOCS = {
     '#render-obj(skull-brain, azimuth: 270, up: (0,1,0), distance: 200,'
     ' highlight: ("Skull": (color: "#e8e8e8"), "Brain": (color: "#ee69b4")),'
     ' xray_opacity: 0.3, mode: "x-ray")\n',
+    "bunny close-up, sss (reference)": '#render-obj(read("data/bunny.obj"), up: (0, 1, 0),'
+    ' azimuth: 180, distance: 0.25, lights: ((type: "positional", vector: (-0.1, 0.14, -0.04),'
+    ' color: "#ff0000", intensity: 3.0),), sss: (intensity: 4, power: 3.5, distortion: 0.2))\n',
     # The reference's "Shading Models" close-up in the other models.
     **{
         f"bunny close-up, shading {m}": '#render-obj(read("data/bunny.obj"), up: (0, 1, 0),'

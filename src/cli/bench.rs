@@ -207,6 +207,20 @@ fn suite() -> Vec<Case> {
         ),
     ]
     .into_iter()
+    .chain([case(
+        "bunny close-up, sss (reference)",
+        bunny,
+        y_up(opts(&[
+            ("azimuth", json!(180)),
+            ("distance", json!(0.25)),
+            (
+                "lights",
+                json!([{"type": "positional", "vector": [-0.1, 0.14, -0.04], "color": "#ff0000", "intensity": 3.0}]),
+            ),
+            ("sss", json!({"intensity": 4, "power": 3.5, "distortion": 0.2})),
+        ])),
+        false,
+    )])
     .chain(["gooch", "cel", "normal"].map(|shading| {
         // The reference's "Shading Models" close-up of the bunny, in the
         // models other than the default's.
