@@ -1005,7 +1005,7 @@ fn shade_lanes(
             rect,
             ids,
             out,
-            perspective,
+            (perspective, colors),
         );
         return;
     }
@@ -1049,9 +1049,8 @@ fn shade_lanes_other(
     rect: (u32, u32, u32, u32),
     ids: &[u32],
     out: [&mut &mut [f32]; 3],
-    perspective: bool,
+    (perspective, colors): (bool, bool),
 ) {
-    let colors = surface.colors.vertex.is_some() || surface.colors.face.is_some();
     macro_rules! cases {
         ($model:ident) => {
             match (perspective, ctx.lights.points, colors) {
@@ -1080,8 +1079,8 @@ fn shade_lanes_other(
 /// [`shade_lanes`] for one case: a perspective view or a parallel one,
 /// some point light or none, colours from the file or not, a known count
 /// of lights or any (`COUNT`), the default exponents or any
-/// (`DEFAULT_POWERS`), Blinn-Phong or Gooch (`MODEL`; all three see
-/// [`LaneLights::light`]).
+/// (`DEFAULT_POWERS`), the lighting model (`MODEL`, `LaneLights::model`;
+/// all three see [`LaneLights::light`]).
 #[inline(never)]
 fn shade_lanes_tile<
     const PERSPECTIVE: bool,
@@ -1268,7 +1267,7 @@ mod tests {
     use crate::geometry::{Mesh, MeshBuilder};
     use crate::graph::FrameSize;
     use crate::passes::raster::{rasterize_tile, RasterParams};
-    use crate::shading::lighting::{Emitter, Source, Translucency};
+    use crate::shading::lighting::{lane_models, Emitter, Source, Translucency};
     use crate::shading::Exponent;
 
     /// A bumpy 12 × 12-quad sheet facing +z, about 2 across, with vertex colours.
@@ -1306,7 +1305,7 @@ mod tests {
     /// (Blinn-Phong, with `sss` or not, cel, Gooch or normal); returns the
     /// largest difference.
     fn lanes_against_scalar(
-        (model, sss): (Model, bool),
+        (model, sss): (Model, Option<Translucency>),
         lights: Vec<Source>,
         colors: bool,
         perspective: bool,
@@ -1348,11 +1347,7 @@ mod tests {
         }
         let mut params = Lighting::new(&config, &camera, &mesh);
         params.model = model;
-        params.sss = sss.then_some(Translucency {
-            intensity: 2.0,
-            power: Exponent::new(3.5),
-            distortion: 0.2,
-        });
+        params.sss = sss;
         params.lights = lights;
         params.material = Material::new(0.5, shininess, 0.15);
         params.hemisphere = Some(([0.8, 0.8, 1.0], [0.4, 0.3, 0.2]));
@@ -1392,7 +1387,7 @@ mod tests {
             } else if let Model::Cel { .. } = model {
                 let many = Many::<CEL, false>(&params);
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
-            } else if sss {
+            } else if sss.is_some() {
                 let many = Many::<BLINN_PHONG, true>(&params);
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
             } else if model == Model::Normal {
@@ -1467,20 +1462,9 @@ mod tests {
         ]
         .concat();
         let two_directional = vec![key[0], three[2]];
-        let gooch = Model::Gooch {
-            warm: [0.9, 0.6, 0.1],
-            cool: [0.1, 0.2, 0.7],
-        };
-        // The default exponents (their own code) and others; Gooch has
-        // the generic copies only.
-        let models = [
-            (Model::BlinnPhong, false),
-            (Model::BlinnPhong, true),
-            (Model::Cel { bands: 4.0 }, false),
-            (gooch, false),
-            (Model::Normal, false),
-        ];
-        for model in models {
+        // The default exponents (their own code) and others; the models
+        // but Blinn-Phong have the generic copies only.
+        for model in lane_models() {
             for powers in [(32.0, 5.0), (20.0, 3.0), (7.5, 2.5)] {
                 for lights in [&key, &two, &three, &four, &two_directional] {
                     for colors in [false, true] {

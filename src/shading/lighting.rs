@@ -430,6 +430,28 @@ const NO_SSS: Translucency = Translucency {
     distortion: 0.0,
 };
 
+/// Every model the lanes path has, with a Gooch palette and an `sss` of
+/// their own: what the tests of both paths compare them in.
+#[cfg(test)]
+pub(crate) fn lane_models() -> [(Model, Option<Translucency>); 5] {
+    let sss = Translucency {
+        intensity: 2.0,
+        power: Exponent::new(3.5),
+        distortion: 0.2,
+    };
+    let gooch = Model::Gooch {
+        warm: [0.9, 0.6, 0.1],
+        cool: [0.1, 0.2, 0.7],
+    };
+    [
+        (Model::BlinnPhong, None),
+        (Model::BlinnPhong, Some(sss)),
+        (Model::Cel { bands: 3.0 }, None),
+        (gooch, None),
+        (Model::Normal, None),
+    ]
+}
+
 /// One to four directional or point lights of the Blinn-Phong, the cel or
 /// the Gooch model, for [`LaneLights::light`]: four samples at once, one per lane.
 /// (Kept scalar and splatted per chunk: splatted once per tile into v128
@@ -1130,11 +1152,7 @@ impl Lighting {
             Model::Cel { bands } => bands,
             _ => 1.0,
         };
-        let sss = self.sss.unwrap_or(Translucency {
-            intensity: 0.0,
-            power: Exponent::Int(1),
-            distortion: 0.0,
-        });
+        let sss = self.sss.unwrap_or(NO_SSS);
         let (mut diffuse, mut spec, mut glow) = ([0.0f32; 3], [0.0f32; 3], [0.0f32; 3]);
         for s in &self.lights {
             // Towards the light, and what reaches `p` of it.
@@ -1386,8 +1404,8 @@ mod tests {
     fn the_lanes_are_the_general_path() {
         // One directional light, then 2 points and a directional light,
         // hemisphere and rim on: every lane gives what `light_many` gives
-        // for its own sample, lit, unlit and grazing, in Blinn-Phong (with
-        // `sss` too), cel and Gooch.
+        // for its own sample, lit, unlit and grazing, in every model of
+        // the lanes path.
         let point = |position: [f32; 3], reach2: f32, radiance: [f32; 3]| Source {
             emitter: Emitter::Point { position, reach2 },
             radiance,
@@ -1403,30 +1421,18 @@ mod tests {
                 directional([0.0, 1.0, 0.0], [0.1, 0.1, 0.5]),
             ],
         ];
-        let gooch = Model::Gooch {
-            warm: [0.9, 0.6, 0.1],
-            cool: [0.1, 0.2, 0.7],
-        };
-        let models = [
-            (Model::BlinnPhong, false),
-            (Model::BlinnPhong, true),
-            (Model::Cel { bands: 3.0 }, false),
-            (gooch, false),
-        ];
         for (set, lights, (model, sss)) in sets
             .iter()
             .enumerate()
-            .flat_map(|(i, l)| models.map(|m| (i, l.clone(), m)))
+            .flat_map(|(i, l)| lane_models().map(|m| (i, l.clone(), m)))
         {
             p.lights = lights;
             p.model = model;
-            p.sss = sss.then_some(Translucency {
-                intensity: 2.0,
-                power: Exponent::new(3.5),
-                distortion: 0.2,
-            });
+            p.sss = sss;
+            let sss = sss.is_some();
             let lanes_of = LaneLights::of(&p).expect("points and directions go in lanes");
-            assert_eq!(lanes_of.points, set == 1);
+            // (Normals are unlit: no light is packed.)
+            assert_eq!(lanes_of.points, set == 1 && model != Model::Normal);
             let m = p.material;
             for i in 0..50 {
                 let sample = |j: usize| {
@@ -1450,6 +1456,7 @@ mod tests {
                 let light = |l: &LaneLights, base| match model {
                     Model::Gooch { .. } => l.light::<true, 0, false, GOOCH>(base, at, n, v),
                     Model::Cel { .. } => l.light::<true, 0, false, CEL>(base, at, n, v),
+                    Model::Normal => l.light::<true, 0, false, NORMAL>(base, at, n, v),
                     _ if sss => l.light::<true, 0, false, SSS_BLINN_PHONG>(base, at, n, v),
                     _ => l.light::<true, 0, false, BLINN_PHONG>(base, at, n, v),
                 };
@@ -1460,6 +1467,7 @@ mod tests {
                 let general = |base, at, n, v| match model {
                     Model::Gooch { .. } => p.light_many::<GOOCH, false>(base, at, n, v, &m),
                     Model::Cel { .. } => p.light_many::<CEL, false>(base, at, n, v, &m),
+                    Model::Normal => p.normal_rgb(n),
                     _ if sss => p.light_many::<BLINN_PHONG, true>(base, at, n, v, &m),
                     _ => p.light_many::<BLINN_PHONG, false>(base, at, n, v, &m),
                 };
