@@ -452,8 +452,8 @@ pub(crate) fn lane_models() -> [(Model, Option<Translucency>); 5] {
     ]
 }
 
-/// One to four directional or point lights of the Blinn-Phong, the cel or
-/// the Gooch model, for [`LaneLights::light`]: four samples at once, one per lane.
+/// A model of the lanes path and its 1–4 directional or point lights (none
+/// for normals), for [`LaneLights::light`]: four samples at once, a lane each.
 /// (Kept scalar and splatted per chunk: splatted once per tile into v128
 /// values, bunny 500² `shade` went from 14.7 to 16.5 M wasm fuel.)
 #[derive(Clone, Copy, Debug, PartialEq)]
