@@ -431,7 +431,7 @@ impl<'a> RunShader<'a> {
         origin: (u32, u32),
     ) -> RunShader<'a> {
         let colors = surface.colors.vertex.is_some() || surface.colors.face.is_some();
-        // Blinn-Phong only: Gooch's fragments take the scalar path.
+        // Blinn-Phong only: other models' fragments take the scalar path.
         let lanes = LaneLights::of(params)
             .filter(|l| l.model == BLINN_PHONG && surface.face_material.is_none())
             .map(|lights| {
@@ -1381,28 +1381,14 @@ mod tests {
         {
             let [r, g, bl] = &mut b;
             let out = [&mut &mut r[..], &mut &mut g[..], &mut &mut bl[..]];
-            if let Model::Gooch { .. } = model {
-                let many = Many::<GOOCH, false>(&params);
-                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
-            } else if let Model::Cel { .. } = model {
-                let many = Many::<CEL, false>(&params);
-                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
-            } else if sss.is_some() {
-                let many = Many::<BLINN_PHONG, true>(&params);
-                shade_run(&setup, &surface, &params, rect, &ids, out, &many);
-            } else if model == Model::Normal {
-                shade_run(
-                    &setup,
-                    &surface,
-                    &params,
-                    rect,
-                    &ids,
-                    out,
-                    &Normals(&params),
-                );
-            } else {
+            if model == Model::BlinnPhong && sss.is_none() {
+                // The every-light loop, not the key light's or the packed
+                // lights' copies the per-sample path would take.
                 let many = Many::<BLINN_PHONG, false>(&params);
                 shade_run(&setup, &surface, &params, rect, &ids, out, &many);
+            } else {
+                // The other models: the per-sample path's own choice.
+                shade_scalar(&setup, &surface, &params, rect, &ids, out);
             }
         }
         // Uncovered samples may hold anything (a run's last chunk stores
