@@ -45,6 +45,9 @@ pub struct WasmPlugin {
     store: Store<HostState>,
     instance: Instance,
     memory: Memory,
+    /// Fuel metering on ([`WasmPlugin::load`]) or off, as Typst runs
+    /// plugins ([`WasmPlugin::load_as_typst`]).
+    metered: bool,
 }
 
 /// The result of one call and what it cost.
@@ -52,7 +55,8 @@ pub struct WasmPlugin {
 pub struct Call {
     /// The bytes the plugin sent back, or why there are none.
     pub output: std::result::Result<Vec<u8>, CallError>,
-    /// Fuel consumed by this call (wasmi's instruction-based count).
+    /// Fuel consumed by this call (wasmi's instruction-based count); 0 on
+    /// a plugin loaded without metering ([`WasmPlugin::load_as_typst`]).
     pub fuel: u64,
     /// Wall time of this call.
     pub wall: Duration,
@@ -114,7 +118,15 @@ impl WasmPlugin {
     /// translates each function on its first call (its default, as in
     /// Typst), charging 7 fuel per byte of the function's body to that call.
     pub fn load(wasm: &[u8]) -> Result<WasmPlugin> {
-        WasmPlugin::load_with(wasm, wasmi::CompilationMode::LazyTranslation)
+        WasmPlugin::load_with(wasm, wasmi::CompilationMode::LazyTranslation, true)
+    }
+
+    /// As [`WasmPlugin::load`], but without fuel metering, as Typst runs
+    /// plugins: what its calls' wall times are (metering adds a
+    /// `ConsumeFuel` instruction to every region, about 5% of those run).
+    /// Its calls report no fuel.
+    pub fn load_as_typst(wasm: &[u8]) -> Result<WasmPlugin> {
+        WasmPlugin::load_with(wasm, wasmi::CompilationMode::LazyTranslation, false)
     }
 
     /// As [`WasmPlugin::load`], but every function translated up front, so
@@ -122,11 +134,11 @@ impl WasmPlugin {
     /// a [`WasmPlugin::load`]ed plugin is the translation of the functions
     /// it ran.
     pub fn load_eager(wasm: &[u8]) -> Result<WasmPlugin> {
-        WasmPlugin::load_with(wasm, wasmi::CompilationMode::Eager)
+        WasmPlugin::load_with(wasm, wasmi::CompilationMode::Eager, true)
     }
 
-    fn load_with(wasm: &[u8], mode: wasmi::CompilationMode) -> Result<WasmPlugin> {
-        let engine = metered_engine(mode);
+    fn load_with(wasm: &[u8], mode: wasmi::CompilationMode, metered: bool) -> Result<WasmPlugin> {
+        let engine = engine(mode, metered);
         let module = Module::new(&engine, wasm)
             .map_err(|err| Error::new(format!("the plugin is not a valid wasm module: {err}")))?;
 
@@ -148,9 +160,11 @@ impl WasmPlugin {
             .map_err(|err| Error::new(format!("cannot define the typst_env imports: {err}")))?;
 
         let mut store = Store::new(&engine, HostState::default());
-        store
-            .set_fuel(FUEL_BUDGET)
-            .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+        if metered {
+            store
+                .set_fuel(FUEL_BUDGET)
+                .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+        }
         let instance = linker
             .instantiate_and_start(&mut store, &module)
             .map_err(|err| Error::new(format!("cannot instantiate the plugin: {err}")))?;
@@ -162,6 +176,7 @@ impl WasmPlugin {
             store,
             instance,
             memory,
+            metered,
         })
     }
 
@@ -217,15 +232,20 @@ impl WasmPlugin {
         state.spans.clear();
         state.open.clear();
         state.spanned = 0;
-        self.store
-            .set_fuel(FUEL_BUDGET)
-            .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+        if self.metered {
+            self.store
+                .set_fuel(FUEL_BUDGET)
+                .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+        }
 
         let mut code = [Val::I32(-1)];
         let start = Instant::now();
         let outcome = func.call(&mut self.store, &lengths, &mut code);
         let wall = start.elapsed();
-        let fuel = FUEL_BUDGET - self.store.get_fuel().unwrap_or(0);
+        let fuel = match self.metered {
+            true => FUEL_BUDGET - self.store.get_fuel().unwrap_or(0),
+            false => 0,
+        };
         let memory_bytes = self.memory.data_size(&self.store);
 
         let state = self.store.data_mut();
@@ -326,21 +346,22 @@ fn send_result_to_host(mut caller: Caller<'_, HostState>, ptr: u32, len: u32) {
     caller.data_mut().output = output;
 }
 
-/// The engine every measurement here runs on: fuel metering on, `mode`'s
-/// translation.
-fn metered_engine(mode: wasmi::CompilationMode) -> Engine {
+/// The engine of a measurement: `mode`'s translation, fuel metering on or
+/// off (Typst's configuration).
+fn engine(mode: wasmi::CompilationMode, metered: bool) -> Engine {
     let mut config = wasmi::Config::default();
-    config.consume_fuel(true);
+    config.consume_fuel(metered);
     config.compilation_mode(mode);
     Engine::new(&config)
 }
 
 /// The interpreter's floor on this host: a loop of the cheapest
 /// instructions there are (a load, an add, a xor, a store, a counter and a
-/// branch; 10 fuel an iteration), run `iterations` times on the runner's
-/// engine. Returns its fuel and its fastest wall time of `runs`. No plugin
-/// code runs at fewer nanoseconds a unit of fuel than this, so `fuel ×`
-/// its ns a unit is the least time any call of that fuel can take here.
+/// branch; 10 fuel an iteration), run `iterations` times. Returns its fuel
+/// (counted once on a metered engine) and its fastest wall time of `runs`
+/// on an engine without metering, as Typst runs plugins. No plugin code
+/// runs at fewer nanoseconds a unit of fuel than this, so `fuel ×` its ns
+/// a unit is the least time any call of that fuel can take here.
 pub fn interpreter_floor(iterations: u32, runs: usize) -> Result<(u64, Duration)> {
     const SPIN: &str = r#"(module (memory 1)
       (func (export "spin") (param $n i32)
@@ -353,34 +374,45 @@ pub fn interpreter_floor(iterations: u32, runs: usize) -> Result<(u64, Duration)
             (local.get $b))
           (local.set $i (i32.add (local.get $i) (i32.const 1)))
           (br_if $next (i32.lt_u (local.get $i) (local.get $n))))))"#;
-    let engine = metered_engine(wasmi::CompilationMode::LazyTranslation);
-    let module = Module::new(&engine, SPIN)
-        .map_err(|err| Error::new(format!("the floor loop does not compile: {err}")))?;
-    let mut store = Store::new(&engine, ());
-    let instance = Linker::<()>::new(&engine)
-        .instantiate_and_start(&mut store, &module)
-        .map_err(|err| Error::new(format!("cannot instantiate the floor loop: {err}")))?;
-    let spin = instance
-        .get_typed_func::<i32, ()>(&store, "spin")
-        .map_err(|err| Error::new(format!("the floor loop has no spin: {err}")))?;
     let n = i32::try_from(iterations)
         .map_err(|_| Error::new(format!("{iterations} iterations do not fit an i32")))?;
-    // One untimed iteration first: wasmi translates the loop on its first
-    // call and charges that call for it.
+    let spin = |metered: bool| -> Result<(Store<()>, wasmi::TypedFunc<i32, ()>)> {
+        let engine = engine(wasmi::CompilationMode::LazyTranslation, metered);
+        let module = Module::new(&engine, SPIN)
+            .map_err(|err| Error::new(format!("the floor loop does not compile: {err}")))?;
+        let mut store = Store::new(&engine, ());
+        if metered {
+            store
+                .set_fuel(FUEL_BUDGET)
+                .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+        }
+        let instance = Linker::<()>::new(&engine)
+            .instantiate_and_start(&mut store, &module)
+            .map_err(|err| Error::new(format!("cannot instantiate the floor loop: {err}")))?;
+        let func = instance
+            .get_typed_func::<i32, ()>(&store, "spin")
+            .map_err(|err| Error::new(format!("the floor loop has no spin: {err}")))?;
+        // One iteration first: wasmi translates the loop on its first call
+        // (and charges that call for it).
+        func.call(&mut store, 1)
+            .map_err(|err| Error::new(format!("the floor loop trapped: {err}")))?;
+        Ok((store, func))
+    };
+    let (mut store, func) = spin(true)?;
     store
         .set_fuel(FUEL_BUDGET)
-        .and_then(|()| spin.call(&mut store, 1))
+        .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
+    func.call(&mut store, n)
         .map_err(|err| Error::new(format!("the floor loop trapped: {err}")))?;
-    let (mut fuel, mut best) = (0, Duration::MAX);
+    let fuel = FUEL_BUDGET - store.get_fuel().unwrap_or(0);
+
+    let (mut store, func) = spin(false)?;
+    let mut best = Duration::MAX;
     for _ in 0..runs.max(1) {
-        store
-            .set_fuel(FUEL_BUDGET)
-            .map_err(|err| Error::new(format!("cannot set fuel: {err}")))?;
         let start = Instant::now();
-        spin.call(&mut store, n)
+        func.call(&mut store, n)
             .map_err(|err| Error::new(format!("the floor loop trapped: {err}")))?;
         best = best.min(start.elapsed());
-        fuel = FUEL_BUDGET - store.get_fuel().unwrap_or(0);
     }
     Ok((fuel, best))
 }

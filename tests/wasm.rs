@@ -596,3 +596,28 @@ fn the_interpreter_floor_loop_charges_ten_fuel_an_iteration() {
     assert_eq!(large - small, 20_000, "fuel {small} and {large}");
     assert!(wall.as_nanos() > 0);
 }
+
+#[test]
+fn a_plugin_loaded_as_typst_runs_it_gives_the_same_answer_without_fuel() {
+    // The bench times first calls without metering, as Typst runs plugins:
+    // the answer must be the metered one's, byte for byte, and no fuel is
+    // counted.
+    let wasm = wasm_bytes();
+    let bunny = model("bunny.obj");
+    let config = r#"{"width":64,"height":48}"#;
+    let metered = wasm_render(&mut plugin(), "obj", &bunny, config);
+    let mut typst = WasmPlugin::load_as_typst(&wasm).expect("loads without metering");
+    let unmetered = wasm_render(&mut typst, "obj", &bunny, config);
+    assert!(metered.fuel > 1_000_000, "fuel {}", metered.fuel);
+    assert_eq!(unmetered.fuel, 0);
+    assert!(unmetered.wall > std::time::Duration::ZERO);
+    let (a, b) = (metered.into_result().unwrap(), unmetered.into_result().unwrap());
+    assert_eq!(decode_raster(&a).0, 64);
+    assert!(a == b, "the unmetered render differs");
+    // And an error is still an error, with its message.
+    let bad = wasm_render(&mut typst, "obj", &bunny, r#"{"widht":64}"#);
+    match bad.output {
+        Err(CallError::Errored(msg)) => assert!(msg.contains("widht"), "{msg}"),
+        other => panic!("expected the config error, got {other:?}"),
+    }
+}

@@ -383,9 +383,11 @@ fn measure_native(
     Ok((one_ms, all_ms, agree, all_px))
 }
 
-/// The plugin on a fresh instance: a first render (which also pays wasmi's
-/// lazy translation of the functions it reaches), `runs` timed renders on the
-/// same instance, then `info` on it.
+/// The plugin's fuel on a fresh metered instance: a first render (which
+/// also pays wasmi's lazy translation of the functions it reaches), a
+/// second render on the same instance, then `info` on it. Its times on
+/// fresh instances without metering, as Typst runs plugins: the first
+/// render of each of `runs` loads, then `runs` renders on the last.
 fn measure_wasm(
     wasm: &[u8],
     format: ModelFormat,
@@ -397,15 +399,32 @@ fn measure_wasm(
     let format_name = format.name().to_ascii_lowercase();
     let args: [&[u8]; 4] = [format_name.as_bytes(), bytes, options.as_bytes(), b"bytes"];
     let mut plugin = WasmPlugin::load(wasm)?;
-
     let first = plugin.call("render", &args)?;
     let first_fuel = first.fuel;
-    let mut first_ms = vec![first.wall.as_secs_f64() * 1e3];
-    let mut floor_ns = vec![floor_ns_per_fuel()?];
-    for _ in 1..runs {
-        let mut fresh = WasmPlugin::load(wasm)?;
+    let warm = plugin.call("render", &args)?;
+    let warm_fuel = warm.fuel;
+    warm.into_result()?;
+    let info = plugin.call("info", &args)?;
+    let info_fuel = info.fuel;
+    let memory_bytes = info.memory_bytes;
+    info.into_result()?;
+
+    let mut first_ms = Vec::with_capacity(runs);
+    let mut floor_ns = Vec::with_capacity(runs);
+    let mut timed = None;
+    for _ in 0..runs.max(1) {
+        let mut fresh = WasmPlugin::load_as_typst(wasm)?;
         first_ms.push(fresh.call("render", &args)?.wall.as_secs_f64() * 1e3);
         floor_ns.push(floor_ns_per_fuel()?);
+        timed = Some(fresh);
+    }
+    let mut warm_ms = Vec::with_capacity(runs);
+    if let Some(mut timed) = timed {
+        for _ in 0..runs.max(1) {
+            let call = timed.call("render", &args)?;
+            warm_ms.push(call.wall.as_secs_f64() * 1e3);
+            call.into_result()?;
+        }
     }
     let answer = first.into_result()?;
     let differing = match (read_answer(&answer), read_answer(native)) {
@@ -419,19 +438,6 @@ fn measure_wasm(
         // An SVG answer (or a malformed one): the same bytes or not.
         _ => (answer[..] != *native) as usize,
     };
-
-    let mut warm_fuel = 0;
-    let mut warm_ms = Vec::new();
-    for _ in 0..runs.max(1) {
-        let call = plugin.call("render", &args)?;
-        warm_fuel = call.fuel;
-        warm_ms.push(call.wall.as_secs_f64() * 1e3);
-        call.into_result()?;
-    }
-    let info = plugin.call("info", &args)?;
-    let info_fuel = info.fuel;
-    let memory_bytes = info.memory_bytes;
-    info.into_result()?;
 
     // A render much cheaper than the first means the plugin cached the parsed model.
     let cached = (warm_fuel as f64) < 0.9 * first_fuel as f64;
@@ -606,7 +612,7 @@ pub fn run(args: &BenchArgs) -> Result<String> {
             &format!(
                 "\n## Time per pass in wasmi\n\nThe same renders of the cached model: each span's wall \
                  time in ms (the median of {PASS_TIME_RUNS} renders, one for 2000² and 1M triangles), \
-                 and after the slash its ns per unit of fuel. *render*: the whole call. Fuel is one \
+                 and after the slash its ns per unit of fuel (metered: the probe counts fuel). *render*: the whole call. Fuel is one \
                  a wasmi instruction, time is not: a `v128` instruction costs wasmi a helper call, \
                  `i8x16.shuffle` a byte loop (see bench/README.md).\n\n"
             ),
@@ -835,7 +841,7 @@ const LOAD_RUNS: usize = 11;
 struct PluginLoad<'a> {
     path: &'a Path,
     bytes: usize,
-    /// Median wall time of [`WasmPlugin::load`]: wasmi parses the module
+    /// Median wall time of [`WasmPlugin::load_as_typst`]: wasmi parses the module
     /// and validates every function body (translation waits for each
     /// function's first call), then instantiates it. Typst does the same
     /// once per process, before the first call.
@@ -847,7 +853,7 @@ fn load_ms(wasm: &[u8], runs: usize) -> Result<f64> {
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();
-        let plugin = WasmPlugin::load(wasm)?;
+        let plugin = WasmPlugin::load_as_typst(wasm)?;
         times.push(start.elapsed().as_secs_f64() * 1e3);
         drop(plugin);
     }
@@ -871,22 +877,22 @@ fn table(
     match wasm {
         Some(load) => s.push_str(&format!(
             "Wasm: `{}` ({:.0} KB) in wasmi 0.51, the engine Typst 0.14.2 runs plugins in, one fresh instance \
-             per case. Loading it takes {:.1} ms (median of {} loads: wasmi validates every \
+             per case, with fuel metering on to count fuel and off, as Typst runs plugins, to time. \
+             Loading it takes {:.1} ms (median of {} loads: wasmi validates every \
              function body up front, as Typst's configuration does, and translates each on its first \
              call); Typst loads a plugin once per process, before the first call, so a document \
              compiled in a new process waits for that and the *1st call ms* below. Fuel in millions: wasmi 0.51 charges per instruction of its register-based \
              code (several Wasm operators fuse into one) and per 64 bytes moved by bulk memory \
              operations. *1st call*: the first render on the \
              instance, which also pays wasmi's lazy translation of the functions it reaches; \
-             *1st call ms*: its wall time (median over fresh loads of the plugin), what a \
-             document compiled in a new Typst process waits for (this runner meters fuel, \
-             Typst does not); *floor ns*: beside those calls, the ns a unit of fuel of the \
-             cheapest loop wasmi runs (a load, an add, a xor, a store, a counter, a branch), \
+             *1st call ms*: its wall time without metering (median over fresh loads of the \
+             plugin), what a document compiled in a new Typst process waits for; *floor ns*: beside those calls, the ns a unit of fuel of the \
+             cheapest loop wasmi runs (a load, an add, a xor, a store, a counter, a branch; timed without metering), \
              below which no call's time per unit can go on this host in that stretch. *parse+render*: the fuel of a call that parses; *render*: a render \
              of the already parsed model, which is the later render itself if the plugin caches \
              parsed models (`cached`) or else, as the plugin has no parse-only entry point, \
              parse+render minus `info` (parse + measurements: `minus info`, an estimate slightly \
-             low by the cost of the measurements), and *render ms* its median wall time. *MiB*: linear memory after all calls (the peak). \
+             low by the cost of the measurements), and *render ms* its median wall time without metering. *MiB*: linear memory after all calls (the peak). \
              *= native*: pixels that differ from the native render.\n\n",
             load.path.display(),
             load.bytes as f64 / 1000.0,
