@@ -32,10 +32,17 @@ mod imp {
     use super::*;
 
     impl F4 {
-        /// Four consecutive values (one `v128.load`: LLVM merges the four reads).
+        /// Four consecutive values: one `v128.load`, always. (Built from
+        /// the four reads, LLVM merged overlapping windows into fewer loads
+        /// and `i8x16.shuffle`s, one unit of wasmi fuel but about 150 host
+        /// instructions each: FXAA's 3 × 6 windows.)
         #[inline(always)]
         pub fn load(s: &[f32; 4]) -> F4 {
-            F4(f32x4(s[0], s[1], s[2], s[3]))
+            // SAFETY: `s` is 16 readable bytes; v128.load needs no alignment.
+            #[allow(unsafe_code)]
+            unsafe {
+                F4(v128_load(s.as_ptr() as *const v128))
+            }
         }
         #[inline(always)]
         pub fn new(a: f32, b: f32, c: f32, d: f32) -> F4 {

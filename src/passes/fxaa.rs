@@ -464,17 +464,17 @@ impl Image<'_> {
         let (w, l) = (self.w as usize, self.luma);
         let win =
             |i: usize| -> Option<&[f32; 6]> { l.get(i.checked_sub(1)?..i + 5)?.try_into().ok() };
-        let three = |r: &[f32; 6]| {
-            let [a, b, c, d, e, f] = *r;
-            [
-                F4::new(a, b, c, d),
-                F4::new(b, c, d, e),
-                F4::new(c, d, e, f),
-            ]
+        // Three loads of four, overlapping (built from the six values,
+        // the windows came out as loads and `i8x16.shuffle`s: see
+        // [`F4::load`]). Bunny 500² FXAA 2.13 → 2.06 M fuel, the first
+        // call 471 → 464 M host instructions (valgrind).
+        let three = |r: &[f32; 6]| -> Option<[F4; 3]> {
+            let at = |k: usize| r.get(k..k + 4)?.first_chunk::<4>().map(F4::load);
+            Some([at(0)?, at(1)?, at(2)?])
         };
-        let [nw, n, ne] = three(win(c.checked_sub(w)?)?);
-        let [wl, m, e] = three(win(c)?);
-        let [sw, s, se] = three(win(c + w)?);
+        let [nw, n, ne] = three(win(c.checked_sub(w)?)?)?;
+        let [wl, m, e] = three(win(c)?)?;
+        let [sw, s, se] = three(win(c + w)?)?;
         // Scalar max(a, b) is `b.max(a)` in lanes, min likewise, to the bit.
         let mx = |a: F4, b: F4| b.max(a);
         let mn = |a: F4, b: F4| b.min(a);

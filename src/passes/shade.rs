@@ -538,7 +538,7 @@ fn run_case<const PERSPECTIVE: bool, const POINTS: bool, const COLORS: bool>(
     shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, 0, false, BLINN_PHONG>(
         ctx,
         &start,
-        &tri.1.step,
+        &tri.1.step_each,
         [r, g, b],
         xs.start,
         xs.end,
@@ -728,6 +728,17 @@ struct LaneTri {
     step: [F4; GROUPS],
     /// Each quantity's change one sample down, by group.
     down: [F4; GROUPS],
+    /// `step` as scalars, quantity by quantity: a run splats each of its
+    /// quantities' steps from memory (`v128.load32_splat`) instead of
+    /// broadcasting a lane of `step` (`i8x16.shuffle`). Both are one unit
+    /// of wasmi fuel, but a shuffle costs wasmi a loop over 16 bytes:
+    /// about 150 host instructions against 10, 22 ns against 10. Bunny
+    /// 500² first call 482 → 471 M host instructions (valgrind, wasmi
+    /// without metering, as Typst runs it), at 4 × 4 samples 681 → 663 M;
+    /// the same wasm code in the chunk loop, yet wasmi's translation
+    /// charges a run and a chunk one more fuel: render of a cached model
+    /// 11.94 → 11.98 M fuel, at 4 × 4 +0.4%.
+    step_each: [f32; 4 * GROUPS],
 }
 
 impl Default for LaneTri {
@@ -736,6 +747,7 @@ impl Default for LaneTri {
             origin: [F4::zero(); GROUPS],
             step: [F4::zero(); GROUPS],
             down: [F4::zero(); GROUPS],
+            step_each: [0.0; 4 * GROUPS],
         }
     }
 }
@@ -744,6 +756,17 @@ impl Default for LaneTri {
 #[inline(always)]
 fn quantity(groups: &[F4; GROUPS], q: usize) -> F4 {
     groups[q / 4].broadcast(q % 4)
+}
+
+/// `step`'s lanes, quantity by quantity ([`LaneTri::step_each`]).
+fn each(step: &[F4; GROUPS]) -> [f32; 4 * GROUPS] {
+    let mut out = [0.0; 4 * GROUPS];
+    for (g, v) in step.iter().enumerate() {
+        if let Ok(d) = <&mut [f32; 4]>::try_from(&mut out[4 * g..4 * g + 4]) {
+            v.store(d);
+        }
+    }
+    out
 }
 
 /// Scalars by quantity, packed four to a group.
@@ -896,6 +919,7 @@ impl LaneTri {
                 let origin = weight[0][g].mul(F4::splat(area2 as f32));
                 origin.add(step[g].mul(right)).add(down[g].mul(below))
             }),
+            step_each: each(&step),
             step,
             down,
         }
@@ -1154,7 +1178,7 @@ fn shade_lanes_tile<
             shade_lanes_run::<PERSPECTIVE, POINTS, COLORS, COUNT, DEFAULT_POWERS, MODEL>(
                 &ctx,
                 &start,
-                &tri.step,
+                &tri.step_each,
                 [&mut *r, &mut *g, &mut *b],
                 lo,
                 hi,
@@ -1166,7 +1190,7 @@ fn shade_lanes_tile<
 }
 
 /// Lights samples `lo..hi` of the output planes, one run of one
-/// sub-triangle whose quantities at `lo` are `start`, four at a time;
+/// sub-triangle whose quantities at `lo` are `start` and whose steps are `step` ([`LaneTri::step_each`]), four at a time;
 /// chunks may load and store as far as `reach` (the lanes past `hi` keep
 /// their values). Inlined: apart, 14.7 M fuel against 14.4.
 #[inline(always)]
@@ -1180,7 +1204,7 @@ fn shade_lanes_run<
 >(
     ctx: &LaneRun,
     start: &[F4; GROUPS],
-    step: &[F4; GROUPS],
+    step: &[f32; 4 * GROUPS],
     out: [&mut [f32]; 3],
     lo: usize,
     hi: usize,
@@ -1188,7 +1212,7 @@ fn shade_lanes_run<
 ) {
     let [r, g, b] = out;
     let lights = ctx.lights;
-    let line = |q: usize, i: F4| quantity(start, q).add(quantity(step, q).mul(i));
+    let line = |q: usize, i: F4| quantity(start, q).add(F4::splat(step[q]).mul(i));
     // The lanes' offsets from `lo`, stepped by four a chunk (small
     // integers, exact in f32; made from `at` each chunk: bunny 500² render
     // of a cached model 14.78 → 14.77 M fuel, 2000² 120.7 → 120.1 M).
