@@ -611,7 +611,10 @@ fn a_plugin_loaded_as_typst_runs_it_gives_the_same_answer_without_fuel() {
     assert!(metered.fuel > 1_000_000, "fuel {}", metered.fuel);
     assert_eq!(unmetered.fuel, 0);
     assert!(unmetered.wall > std::time::Duration::ZERO);
-    let (a, b) = (metered.into_result().unwrap(), unmetered.into_result().unwrap());
+    let (a, b) = (
+        metered.into_result().unwrap(),
+        unmetered.into_result().unwrap(),
+    );
     assert_eq!(decode_raster(&a).0, 64);
     assert!(a == b, "the unmetered render differs");
     // And an error is still an error, with its message.
