@@ -10,12 +10,13 @@
 //! translucent sub-triangles are rasterized with the same watertight spans
 //! as the opaque pass, and every fragment in front of the opaque depth is
 //! kept (sample, depth) with its colour, lit a span at a time and finished
-//! (tone map, stroke) with its alpha. A counting sort groups them by
-//! sample, each sample sorts its own few by depth (ties: the later triangle
-//! in front, as painter's order would), and they are composited back to
+//! (tone map, stroke) with its alpha. Each sample keeps a list of its
+//! fragments, sorts its own few by depth (ties: the later triangle in
+//! front, as painter's order would), and they are composited back to
 //! front over the opaque colour. There is no layer cap: a tile keeps all its
-//! fragments, 28 bytes each with their colour and sort index, in scratch lists that
-//! grow with the depth complexity and are freed with the tile. (Depth
+//! fragments, 28 bytes each with their colour and list link, in scratch lists that
+//! grow with the depth complexity and are freed with the tile (and 4 bytes
+//! a sample for the lists' heads). (Depth
 //! peeling would have bounded memory but capped the layers and rasterized
 //! the translucent triangles once per layer; a fixed k-list per sample
 //! would cost k × 8 bytes for every sample, translucent or not.)
@@ -121,6 +122,13 @@ pub fn composite_tile(
     // (crankshaft example 273.8 → 251.5 M wasm fuel, x-ray skull 52.1 → 48.6 M).
     let mut frags: Vec<(u32, f32)> = Vec::new();
     let mut lit: Vec<[f32; 4]> = Vec::new();
+    // Each sample's fragments as a list, latest first: `head[s]` the
+    // latest fragment's index (NONE: none), `next[k]` the one before
+    // fragment k. (A counting sort by sample, three passes over the
+    // fragments and one over the samples, cost more: the crankshaft
+    // example 242.6 → M wasm fuel.)
+    let mut head = vec![NONE; n];
+    let mut next: Vec<u32> = Vec::new();
     let row_len = tw as usize + 4;
     let mut row = vec![0.0f32; 3 * row_len];
     let scale = 0.5 * factor as f32;
@@ -137,6 +145,8 @@ pub fn composite_tile(
                 let s = span.base + c;
                 let z = span.z0 + span.dzdx * c as f32;
                 if ids[s] == NONE || z < depth[s] {
+                    next.push(head[s]);
+                    head[s] = frags.len() as u32;
                     frags.push((s as u32, z));
                 }
             }
@@ -183,25 +193,6 @@ pub fn composite_tile(
     if frags.is_empty() {
         return;
     }
-    // Counting sort by sample (stable: submission order within a sample),
-    // over the samples from the first fragment's to the last's (the whole
-    // tile: the crankshaft example 280.4 → 273.8 M wasm fuel).
-    let (first, m) = (seen.0, seen.1 + 1 - seen.0);
-    let mut start = vec![0u32; m + 1];
-    for f in &frags {
-        start[f.0 as usize - first + 1] += 1;
-    }
-    for j in 0..m {
-        start[j + 1] += start[j];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; frags.len()];
-    for (k, f) in frags.iter().enumerate() {
-        let slot = &mut fill[f.0 as usize - first];
-        order[*slot as usize] = k as u32;
-        *slot += 1;
-    }
-
     /// `c` (alpha `c[3]`) over `under`, premultiplied.
     #[inline(always)]
     fn over([r, g, b, alpha]: [f32; 4], [cr, cg, cb, ca]: [f32; 4]) -> [f32; 4] {
@@ -214,19 +205,25 @@ pub fn composite_tile(
         ]
     }
     let mut layer: Vec<(f32, u32)> = Vec::new();
-    for j in 0..m {
-        let (lo, hi) = (start[j] as usize, start[j + 1] as usize);
-        if lo == hi {
+    for s in seen.0..=seen.1 {
+        let latest = head[s];
+        if latest == NONE {
             continue;
         }
-        let s = first + j;
         let mut c = [r[s], g[s], b[s], a[s]];
-        if hi - lo == 1 {
+        let before = next[latest as usize];
+        if before == NONE {
             // One fragment (most samples): nothing to sort.
-            c = over(lit[order[lo] as usize], c);
+            c = over(lit[latest as usize], c);
         } else {
+            // The sample's fragments in submission order.
             layer.clear();
-            layer.extend(order[lo..hi].iter().map(|&k| (frags[k as usize].1, k)));
+            let mut k = latest;
+            while k != NONE {
+                layer.push((frags[k as usize].1, k));
+                k = next[k as usize];
+            }
+            layer.reverse();
             // Far to near; at equal depth the earlier triangle first, so the
             // later one ends on top. Insertion sort: a sample holds a few.
             for j in 1..layer.len() {
