@@ -126,7 +126,7 @@ pub fn composite_tile(
     // latest fragment's index (NONE: none), `next[k]` the one before
     // fragment k. (A counting sort by sample, three passes over the
     // fragments and one over the samples, cost more: the crankshaft
-    // example 242.6 → M wasm fuel.)
+    // example 242.6 → 234.4 M wasm fuel, the x-ray skull 20.84 → 20.12 M.)
     let mut head = vec![NONE; n];
     let mut next: Vec<u32> = Vec::new();
     let row_len = tw as usize + 4;
