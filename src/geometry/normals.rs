@@ -50,32 +50,83 @@ pub fn face_normals_and_volume(mesh: &Mesh) -> (Vec<Vec3>, f64) {
     (normals, six_volume / 6.0)
 }
 
-/// The angles at a triangle's three corners `a`, `b`, `c` in lanes 0–2
-/// (lane 3 is 0), all three at once: the unit edges leaving each corner
-/// (glam's `normalize_or_zero`: zero for a zero edge), the cosine between
-/// the edges that meet there, and acos to within 7e-5 rad (Abramowitz &
-/// Stegun 4.4.45) in plain arithmetic (`libm::acosf` made up most of the
-/// normals' cost on a 1M-triangle mesh, perf, native). A corner's weight
-/// needs no more. In lanes rather than three times over in scalars: bunny
-/// corner weights 225 → 142 wasm fuel a face, first call 26.78 → 26.37 M; the same bits as the scalar
-/// formulas (tested against them).
+/// The angles at the three corners of four triangles at once, a triangle
+/// a lane: `p[k]` is corner k's position (x, y, z), the result's `[k]` its
+/// angle. Per corner: the unit edges leaving and arriving (glam's
+/// `normalize_or_zero`: zero for a zero edge), the cosine between them, and
+/// acos to within 7e-5 rad (Abramowitz & Stegun 4.4.45) in plain arithmetic
+/// (`libm::acosf` made up most of the normals' cost on a 1M-triangle mesh,
+/// perf, native). A corner's weight needs no more. The same bits as the
+/// scalar formulas (tested against them). The corner weights cost 225 wasm
+/// fuel a face in scalars, 142 with a corner a lane (one triangle at a
+/// time, its corners rotated by `i8x16.shuffle`, one fuel but about 150
+/// host instructions in wasmi); a triangle a lane, with the sums:
+/// bunny first call 20.49 → 20.43 M wasm fuel, 464 → 457 M host
+/// instructions (valgrind), same normals.
 #[inline(always)]
-fn corner_angles(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> [f32; 4] {
-    let p = [0, 1, 2].map(|k| F4::new(a[k], b[k], c[k], 0.0));
-    // Lane k: the edge that leaves corner k (ab, bc, ca), and the one that
-    // arrives there (ca, ab, bc).
-    let leave = simd::unit(p.map(|p| p.shuffle::<1, 2, 0, 3>(p).sub(p)));
-    let arrive = leave.map(|u| u.shuffle::<2, 0, 1, 3>(u));
-    // The angle's cosine is −(arrive · leave), clamped to [−1, 1].
-    let d = simd::dot(arrive, leave);
-    let x = d.abs().min(F4::splat(1.0));
-    let poly = F4::splat(1.570_728_8).add(x.mul(
-        F4::splat(-0.212_114_4).add(x.mul(F4::splat(0.074_261).sub(x.mul(F4::splat(0.018_729_3))))),
-    ));
-    let r = F4::splat(1.0).sub(x).sqrt().mul(poly);
-    d.le(F4::zero())
-        .select_f(r, F4::splat(std::f32::consts::PI).sub(r))
-        .lanes()
+fn corner_angles4(p: [[F4; 3]; 3]) -> [F4; 3] {
+    // The edge leaving corner k (ab, bc, ca); the one arriving there is the
+    // edge leaving the corner before.
+    let leave = simd::each3(|k| simd::unit(simd::each3(|a| p[(k + 1) % 3][a].sub(p[k][a]))));
+    simd::each3(|k| {
+        // The angle's cosine is −(arrive · leave), clamped to [−1, 1].
+        let d = simd::dot(leave[(k + 2) % 3], leave[k]);
+        let x = d.abs().min(F4::splat(1.0));
+        let poly = F4::splat(1.570_728_8).add(
+            x.mul(
+                F4::splat(-0.212_114_4)
+                    .add(x.mul(F4::splat(0.074_261).sub(x.mul(F4::splat(0.018_729_3))))),
+            ),
+        );
+        let r = F4::splat(1.0).sub(x).sqrt().mul(poly);
+        d.le(F4::zero())
+            .select_f(r, F4::splat(std::f32::consts::PI).sub(r))
+    })
+}
+
+/// Each face's three corner angles ([`corner_angles4`], four faces at a
+/// time; the last lanes of a short last group repeat its last face), in
+/// groups of four faces, corner by corner (read them with [`weight_of`]),
+/// and each vertex's sum of its faces' normals so weighted, added in face
+/// order. (Face by face, corner after corner, the angles' lanes cost 44
+/// fuel a face to lay out.)
+fn corner_weights(mesh: &Mesh, fnorm: &[Vec3]) -> (Vec<f32>, Vec<Vec3>) {
+    let faces = &mesh.indices;
+    let pos = &mesh.positions;
+    let mut weight = vec![0f32; faces.len().div_ceil(4) * 12];
+    let mut whole = vec![Vec3::ZERO; pos.len()];
+    for ((group, w), normals) in faces
+        .chunks(4)
+        .zip(weight.chunks_exact_mut(12))
+        .zip(fnorm.chunks(4))
+    {
+        let face = |j: usize| group[j.min(group.len() - 1)];
+        let (t0, t1, t2, t3) = (face(0), face(1), face(2), face(3));
+        let at = |k: usize, a: usize| {
+            let c = |t: [u32; 3]| pos[t[k] as usize][a];
+            F4::new(c(t0), c(t1), c(t2), c(t3))
+        };
+        let angles = corner_angles4(simd::each3(|k| simd::each3(|a| at(k, a))));
+        for (k, w) in w.chunks_exact_mut(4).enumerate() {
+            if let Ok(w) = <&mut [f32; 4]>::try_from(w) {
+                angles[k].store(w);
+            }
+        }
+        let lanes = angles.map(F4::lanes);
+        for (j, (t, &n)) in group.iter().zip(normals).enumerate() {
+            for (k, &v) in t.iter().enumerate() {
+                whole[v as usize] += n * lanes[k][j];
+            }
+        }
+    }
+    (weight, whole)
+}
+
+/// Corner `c`'s weight (face `c / 3`, corner `c % 3`) in [`corner_weights`]'s layout.
+#[inline(always)]
+fn weight_of(weight: &[f32], c: usize) -> f32 {
+    let (f, k) = (c / 3, c % 3);
+    weight[f / 4 * 12 + k * 4 + f % 4]
 }
 
 /// Smooth normals split at `crease_degrees`.
@@ -94,20 +145,7 @@ pub fn corner_normals(mesh: &Mesh, crease_degrees: f32) -> CornerNormals {
     // Corner angle weights, from each face's three unit edge vectors (three
     // square roots a face instead of six), and each vertex's sum of
     // weighted face normals over all its faces, added in face order.
-    let mut weight = vec![0f32; faces.len() * 3];
-    let mut whole = vec![Vec3::ZERO; nv];
-    for ((t, w), &n) in faces
-        .iter()
-        .zip(weight.chunks_exact_mut(3))
-        .zip(fnorm.iter())
-    {
-        let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
-        let corner = corner_angles(a, b, c);
-        w.copy_from_slice(&corner[..3]);
-        for (&v, &wk) in t.iter().zip(&corner) {
-            whole[v as usize] += n * wk;
-        }
-    }
+    let (weight, whole) = corner_weights(mesh, &fnorm);
 
     // If every face around a vertex is within half the crease angle of its
     // mean normal, any two are within the crease angle of each other
@@ -218,7 +256,7 @@ impl Ring<'_> {
         self.faces.clear();
         self.faces.extend(around.iter().map(|&c| {
             let n = self.fnorm[(c / 3) as usize];
-            (n, n * self.weight[c as usize])
+            (n, n * weight_of(self.weight, c as usize))
         }));
         let Some(&(n0, _)) = self.faces.first() else {
             return;
@@ -332,11 +370,25 @@ mod tests {
             let scale = 10f32.powi((next() * 8.0) as i32);
             cases.push([0, 1, 2].map(|_| [next() * scale, next() * scale, next() * scale]));
         }
-        for [a, b, c] in cases {
-            let lanes = corner_angles(a, b, c);
-            let scalar = corner_angles_scalar(a, b, c);
+        // As a mesh of separate triangles (an odd count: a short last
+        // group of four), their weights against the scalar formulas.
+        cases.pop();
+        let mut b = MeshBuilder::default();
+        for (i, t) in cases.iter().enumerate() {
+            b.positions.extend(t.map(|p| p.map(f64::from)));
+            let v = 3 * i as u32;
+            b.indices.push([v, v + 1, v + 2]);
+        }
+        let mut mesh = b.finish();
+        // Undo the recentring: the positions are the cases' own.
+        mesh.positions = cases.iter().flatten().copied().collect();
+        assert_eq!(mesh.indices.len() % 4, 2);
+        let (weights, _) = corner_weights(&mesh, &mesh.face_normals());
+        for (i, [a, b, c]) in cases.iter().enumerate() {
+            let lanes = [0, 1, 2].map(|k| weight_of(&weights, 3 * i + k));
+            let scalar = corner_angles_scalar(*a, *b, *c);
             assert_eq!(
-                lanes[..3].iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                lanes.map(f32::to_bits),
                 scalar.map(f32::to_bits),
                 "{a:?} {b:?} {c:?}: {lanes:?} against {scalar:?}"
             );
