@@ -109,7 +109,7 @@ pub fn build<'a>(mesh: &'a Mesh, config: &Config) -> Result<Frame<'a>> {
     let resolved = if let (RenderMode::Wireframe, Some(line)) = (mode, wire) {
         // Lines only: no surface is rasterized or shaded.
         let lines = wireframe::add(&mut graph, setup.clone(), None, line);
-        resolve::add_premultiplied(&mut graph, lines, setup.clone(), resolve_params, fxaa)
+        resolve::add_premultiplied(&mut graph, lines, None, setup.clone(), resolve_params, fxaa)
     } else {
         let surface = Arc::new(crate::probe::within("surface", || {
             Surface::new(mesh, config)
@@ -158,9 +158,14 @@ pub fn build<'a>(mesh: &'a Mesh, config: &Config) -> Result<Frame<'a>> {
         if !strokes.is_empty() {
             color = stroke::add(&mut graph, vis.tri, color, setup.clone(), strokes.clone());
         }
-        // Premultiplied RGBA once anything is translucent or spills past the surface.
+        // Premultiplied RGBA once anything is translucent or spills past the
+        // surface. The transparency pass writes only the tiles with
+        // translucent triangles: its readers take the opaque layer in the
+        // others (`opaque`).
         let mut rgba = None;
+        let mut opaque = None;
         if !setup.translucent.is_empty() {
+            opaque = Some((vis.tri, color));
             rgba = Some(transparency::add(
                 &mut graph,
                 vis,
@@ -177,13 +182,20 @@ pub fn build<'a>(mesh: &'a Mesh, config: &Config) -> Result<Frame<'a>> {
                 tri: vis.tri,
                 depth: vis.depth,
                 color: rgba.unwrap_or(color),
+                opaque: opaque.map(|(_, color)| color),
             };
             rgba = Some(wireframe::add(&mut graph, setup.clone(), Some(under), line));
+            opaque = None;
         }
         match rgba {
-            Some(p) => {
-                resolve::add_premultiplied(&mut graph, p, setup.clone(), resolve_params, fxaa)
-            }
+            Some(p) => resolve::add_premultiplied(
+                &mut graph,
+                p,
+                opaque,
+                setup.clone(),
+                resolve_params,
+                fxaa,
+            ),
             None => resolve::add(
                 &mut graph,
                 vis.tri,

@@ -17,6 +17,7 @@ use std::sync::Arc;
 
 use super::fxaa::luma;
 use super::raster::{sixteen_uncovered, Setup, NONE};
+use super::transparency::{Layer, OpaqueLayer, PremultipliedLayer};
 use crate::color::{quantize, srgb_encoder, SrgbEncoder};
 use crate::graph::{Format, Graph, PassCtx, PlaneId, Scope};
 use crate::simd::{F4, U4};
@@ -499,15 +500,23 @@ fn luma4(r: U4, g: U4, b: U4, a: F4) -> F4 {
 /// Declare the resolve pass over a premultiplied RGBA plane (f32 ×4, tile):
 /// the samples' alpha is their coverage, so translucent layers and lines
 /// beyond the model's silhouette resolve like the model's own edges.
+/// `opaque` (`raster.tri` and the opaque colour) is what the plane holds in
+/// the tiles without translucent triangles, where the transparency pass
+/// leaves it zero: there the samples are read from it, as
+/// [`OpaqueLayer`] gives them, the values the plane would have held.
 pub fn add_premultiplied(
     graph: &mut Graph,
     rgba_in: PlaneId,
+    opaque: Option<(PlaneId, PlaneId)>,
     setup: Arc<Setup>,
     params: ResolveParams,
     with_luma: bool,
 ) -> Resolved {
     let mut pass = graph.pass("resolve");
     pass.read(rgba_in);
+    if let Some((tri, color)) = opaque {
+        pass.read(tri).read(color);
+    }
     let rgba = pass.write("rgba", Format::Rgba8, 1, Scope::Frame);
     let luma_plane = with_luma.then(|| pass.write("luma", Format::F32, 1, Scope::Frame));
     let encoder = srgb_encoder();
@@ -521,8 +530,19 @@ pub fn add_premultiplied(
         let f = t.factor as usize;
         let (sw, _) = t.sample_size();
         let sw = sw as usize;
+        let n = sw * t.sample_size().1 as usize;
         let input = &ctx.inputs[0];
-        let (r, g, b, a) = (input.f32(0), input.f32(1), input.f32(2), input.f32(3));
+        let rgba_in = [0, 1, 2, 3].map(|c| &input.f32(c)[..n]);
+        let opaque = match opaque {
+            Some(_) if setup.translucent_bin_of(t.index).is_empty() => {
+                let color = &ctx.inputs[2];
+                Some(OpaqueLayer(
+                    &ctx.inputs[1].u32(0)[..n],
+                    [0, 1, 2].map(|c| &color.f32(c)[..n]),
+                ))
+            }
+            _ => None,
+        };
         let encode = |x: f32| {
             if params.srgb {
                 encoder.encode(x)
@@ -538,98 +558,110 @@ pub fn add_premultiplied(
             rows.blank(t.h as usize);
             return Ok(());
         }
-        let w = t.w as usize;
-        for py in 0..t.h as usize {
-            let (px_row, mut lum) = rows.row(py);
-            let mut finish = |px: usize, [cr, cg, cb, ca]: [f32; 4]| {
-                let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, (ca * k).min(1.0));
-                if !(ca <= 0.0) {
-                    let p = params.over_background([cr, cg, cb, ca], encode);
-                    put(px_row, &mut lum, px, p);
-                }
-            };
-            // A loop for each factor, so none tests it a pixel.
-            match f {
-                1 => {
-                    let at = py * sw;
-                    let (r, g, b, a) = (
-                        &r[at..at + w],
-                        &g[at..at + w],
-                        &b[at..at + w],
-                        &a[at..at + w],
-                    );
-                    for p0 in (0..w).step_by(4) {
-                        // Four pixels nothing covers (alpha +0) left as the background with one test.
-                        if let Some(Ok(q)) = a.get(p0..p0 + 4).map(<&[f32; 4]>::try_from) {
-                            if !F4::load(q).bits().eq(U4::splat(0)).not().any() {
-                                continue;
-                            }
-                        }
-                        for px in p0..(p0 + 4).min(w) {
-                            finish(px, [r[px], g[px], b[px], a[px]]);
-                        }
-                    }
-                }
-                4 => {
-                    for px in 0..w {
-                        let at = py * 4 * sw + px * 4;
-                        // Alpha first: a pixel nothing covers (every alpha
-                        // +0, the sum too) stays the background, its colour
-                        // not summed (crankshaft example 251.5 → 241.8 M wasm
-                        // fuel, the solid+wireframe teapot 136.7 → 132.8 M).
-                        let ca = premultiplied_sum4(a, at, sw);
-                        if ca == 0.0 {
-                            continue;
-                        }
-                        let [cr, cg, cb] = [r, g, b].map(|c| premultiplied_sum4(c, at, sw));
-                        finish(px, [cr, cg, cb, ca]);
-                    }
-                }
-                _ => {
-                    for px in 0..w {
-                        finish(
-                            px,
-                            premultiplied_sum(f, [r, g, b, a], py * f * sw + px * f, sw),
-                        );
-                    }
-                }
-            }
+        let tile = (f, t.w as usize, t.h as usize, sw);
+        let finish = |[cr, cg, cb, ca]: [f32; 4]| {
+            let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, (ca * k).min(1.0));
+            (!(ca <= 0.0)).then(|| params.over_background([cr, cg, cb, ca], encode))
+        };
+        // The opaque layer read where it is (no translucent triangle in the
+        // tile) instead of a copy of it in the plane: the crankshaft
+        // example 234.4 → 216.9 M wasm fuel, same bytes. (The solid+wireframe
+        // teapot, whose resolve reads the wireframe's plane, 132.8 → 134.8 M:
+        // the generic loop came out dearer for the plane; not found why.)
+        match opaque {
+            Some(layer) => resolve_layer(&layer, &mut rows, tile, finish),
+            None => resolve_layer(&PremultipliedLayer(rgba_in), &mut rows, tile, finish),
         }
         Ok(())
     });
     resolved
 }
 
-/// The sums of one pixel's `f` × `f` premultiplied samples from `base`,
-/// rows `stride` apart, row by row.
+/// One tile's pixels (`tile` = factor, width and height in pixels, row
+/// stride in samples) from the premultiplied samples of `layer`, each
+/// pixel's sums turned into its RGBA8 by `finish` (None: the background).
 #[inline(always)]
-fn premultiplied_sum(f: usize, [r, g, b, a]: [&[f32]; 4], base: usize, stride: usize) -> [f32; 4] {
+fn resolve_layer(
+    layer: &impl Layer,
+    rows: &mut Rows,
+    (f, w, h, sw): (usize, usize, usize, usize),
+    finish: impl Fn([f32; 4]) -> Option<[u8; 4]>,
+) {
+    for py in 0..h {
+        let (px_row, mut lum) = rows.row(py);
+        let mut put_sum = |px: usize, sum: [f32; 4]| {
+            if let Some(p) = finish(sum) {
+                put(px_row, &mut lum, px, p);
+            }
+        };
+        // A loop for each factor, so none tests it a pixel.
+        match f {
+            1 => {
+                // The row's samples as a layer of their own: no bounds
+                // checks in the loop.
+                let row = layer.slice(py * sw, w);
+                for p0 in (0..w).step_by(4) {
+                    // Four pixels nothing covers (alpha +0) left as the background with one test.
+                    if p0 + 4 <= w && !row.alpha4(p0).bits().eq(U4::splat(0)).not().any() {
+                        continue;
+                    }
+                    for px in p0..(p0 + 4).min(w) {
+                        put_sum(px, row.one(px));
+                    }
+                }
+            }
+            4 => {
+                for px in 0..w {
+                    let at = py * 4 * sw + px * 4;
+                    // Alpha first: a pixel nothing covers (every alpha
+                    // +0, the sum too) stays the background, its colour
+                    // not summed (crankshaft example 251.5 → 241.8 M wasm
+                    // fuel, the solid+wireframe teapot 136.7 → 132.8 M).
+                    let ca = sum4([0, 1, 2, 3].map(|sy| layer.alpha4(at + sy * sw)));
+                    if ca == 0.0 {
+                        continue;
+                    }
+                    let rows = [0, 1, 2, 3].map(|sy| layer.rgb4(at + sy * sw));
+                    let [cr, cg, cb] = [0, 1, 2].map(|c| sum4(rows.map(|row| row[c])));
+                    put_sum(px, [cr, cg, cb, ca]);
+                }
+            }
+            _ => {
+                for px in 0..w {
+                    put_sum(px, premultiplied_sum(f, layer, py * f * sw + px * f, sw));
+                }
+            }
+        }
+    }
+}
+
+/// The sums of one pixel's `f` × `f` premultiplied samples of `layer` from
+/// `base`, rows `stride` apart, row by row.
+#[inline(always)]
+fn premultiplied_sum(f: usize, layer: &impl Layer, base: usize, stride: usize) -> [f32; 4] {
     let (mut cr, mut cg, mut cb, mut ca) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
     for sy in 0..f {
         let at = base + sy * stride;
         for i in at..at + f {
-            cr += r[i];
-            cg += g[i];
-            cb += b[i];
-            ca += a[i];
+            let [r, g, b, a] = layer.one(i);
+            cr += r;
+            cg += g;
+            cb += b;
+            ca += a;
         }
     }
     [cr, cg, cb, ca]
 }
 
-/// [`premultiplied_sum`] of 4 × 4 samples of one channel, a sample column in each lane:
-/// the four rows added, then the four columns. Another order of the same
-/// sixteen additions, so a last bit may differ from the one-by-one sum;
-/// no lane shuffle (`i8x16.shuffle` is a byte loop in wasmi). The reference's
-/// crankshaft example: resolve 83.5 → 27.3 M wasm fuel (one pixel of
-/// its 250,000 one code apart).
+/// [`premultiplied_sum`] of 4 × 4 samples of one channel, its four `rows`
+/// of four (a sample column in each lane): the rows added, then the
+/// columns. Another order of the same sixteen additions, so a last bit may
+/// differ from the one-by-one sum; no lane shuffle (`i8x16.shuffle` is a
+/// byte loop in wasmi). The reference's crankshaft example: resolve 83.5 →
+/// 27.3 M wasm fuel (one pixel of its 250,000 one code apart).
 #[inline(always)]
-fn premultiplied_sum4(c: &[f32], base: usize, stride: usize) -> f32 {
-    let row = |sy: usize| {
-        let at = base + sy * stride;
-        <&[f32; 4]>::try_from(&c[at..at + 4]).map_or(F4::splat(0.0), F4::load)
-    };
-    let [a, b, c, d] = row(0).add(row(1)).add(row(2).add(row(3))).lanes();
+fn sum4([r0, r1, r2, r3]: [F4; 4]) -> f32 {
+    let [a, b, c, d] = r0.add(r1).add(r2.add(r3)).lanes();
     (a + b) + (c + d)
 }
 

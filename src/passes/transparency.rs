@@ -3,8 +3,11 @@
 //! Reads `raster.tri` and `raster.depth` (the nearest opaque surface) and the
 //! opaque colour (`shade.color` or `stroke.color`). Writes
 //! `transparency.color` (tile, f32 ×4: premultiplied r, g, b, a in the
-//! lighting space, every sample; a = 0 where nothing is). Present only when
-//! the frame has translucent triangles ([`Setup::translucent_bin_of`]).
+//! lighting space, every sample; a = 0 where nothing is) in the tiles with
+//! translucent triangles ([`Setup::translucent_bin_of`]), and zero in the
+//! others: there its readers (the resolve, the wireframe) take the opaque
+//! layer itself ([`OpaqueLayer`]), the values it would have held. Present
+//! only when the frame has translucent triangles.
 //!
 //! Exact order-independent transparency, an A-buffer per tile: the tile's
 //! translucent sub-triangles are rasterized with the same watertight spans
@@ -63,6 +66,18 @@ pub fn add<'a>(
         let [r, g, b, a] = &mut out[..] else {
             crate::bail!("transparency: expected 4 channels")
         };
+        if setup.translucent_bin_of(t.index).is_empty() {
+            // Nothing translucent here: the readers take the opaque layer
+            // (`OpaqueLayer`) instead of a copy of it, and the plane holds
+            // zero, for dumps. (Copied, four samples at a time, it cost the
+            // crankshaft example 27.8 M of its 234.4 M wasm fuel; read where
+            // it is, 216.9 M in all.)
+            let n = (tw * th) as usize;
+            for p in [r, g, b, a] {
+                p[..n].fill(0.0);
+            }
+            return Ok(());
+        }
         let mut shader = RunShader::new(&setup, &surface, &lighting, (ox, oy));
         composite_tile(
             &setup,
@@ -264,8 +279,23 @@ fn finish(
 pub trait Layer {
     /// Samples `s..s + 4`, lanes = samples.
     fn four(&self, s: usize) -> [F4; 4];
+    /// The alpha of samples `s..s + 4` alone.
+    #[inline(always)]
+    fn alpha4(&self, s: usize) -> F4 {
+        self.four(s)[3]
+    }
+    /// The colour of samples `s..s + 4` alone.
+    #[inline(always)]
+    fn rgb4(&self, s: usize) -> [F4; 3] {
+        let [r, g, b, _] = self.four(s);
+        [r, g, b]
+    }
     /// Sample `s`.
     fn one(&self, s: usize) -> [f32; 4];
+    /// Samples `at..at + len` as a layer of their own (their `s` from 0).
+    fn slice(&self, at: usize, len: usize) -> Self
+    where
+        Self: Sized;
 }
 
 /// Nothing: lines alone (`mode: "wireframe"`).
@@ -293,6 +323,10 @@ impl Layer for NoLayer {
     fn one(&self, _: usize) -> [f32; 4] {
         [0.0; 4]
     }
+    #[inline(always)]
+    fn slice(&self, _: usize, _: usize) -> NoLayer {
+        NoLayer
+    }
 }
 
 impl Layer for OpaqueLayer<'_> {
@@ -309,12 +343,21 @@ impl Layer for OpaqueLayer<'_> {
         ]
     }
     #[inline(always)]
+    fn alpha4(&self, s: usize) -> F4 {
+        let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
+        covered.select_f(F4::splat(1.0), F4::splat(0.0))
+    }
+    #[inline(always)]
     fn one(&self, s: usize) -> [f32; 4] {
         if self.0[s] == NONE {
             return [0.0; 4];
         }
         let [r, g, b] = self.1.map(|p| p[s].clamp(0.0, 1.0));
         [r, g, b, 1.0]
+    }
+    #[inline(always)]
+    fn slice(&self, at: usize, len: usize) -> Self {
+        OpaqueLayer(&self.0[at..at + len], self.1.map(|p| &p[at..at + len]))
     }
 }
 
@@ -326,6 +369,10 @@ impl Layer for PremultipliedLayer<'_> {
     #[inline(always)]
     fn one(&self, s: usize) -> [f32; 4] {
         self.0.map(|p| p[s])
+    }
+    #[inline(always)]
+    fn slice(&self, at: usize, len: usize) -> Self {
+        PremultipliedLayer(self.0.map(|p| &p[at..at + len]))
     }
 }
 
@@ -668,6 +715,62 @@ mod tests {
         close(px(42, 8), over(COLORS[1], 0.25, back));
         // Only c: opaque.
         close(px(2, 2), back);
+    }
+
+    #[test]
+    fn the_opaque_layer_reads_as_its_copy_in_a_plane_does() {
+        // Where a tile has no translucent triangle the plane is left zero
+        // and the resolve and the wireframe read the opaque layer itself:
+        // every read must give what the copy `store_layer` made would, to
+        // the bit (clamped colours, alpha 1 or 0, NaN and -0 kept).
+        let n = 64 + 3;
+        let mut words = crate::testing::xorshift(0x9e37_79b9_7f4a_7c15);
+        let ids: Vec<u32> = (0..n)
+            .map(|_| if words() % 3 == 0 { NONE } else { 7 })
+            .collect();
+        let special = [f32::NAN, -0.0, 0.0, 1.0, -3.0, 7.5, f32::INFINITY];
+        let mut value = |s: usize| match words() % 4 {
+            0 => special[s % special.len()],
+            _ => (words() >> 40) as f32 / (1u64 << 22) as f32 - 1.0,
+        };
+        let rgb: [Vec<f32>; 3] = std::array::from_fn(|_| (0..n).map(&mut value).collect());
+        let opaque = OpaqueLayer(&ids, [&rgb[0][..], &rgb[1][..], &rgb[2][..]]);
+        let mut copy = [vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]];
+        {
+            let [r, g, b, a] = &mut copy;
+            store_layer(&opaque, [&mut r[..], &mut g[..], &mut b[..], &mut a[..]]);
+        }
+        let planes = PremultipliedLayer([&copy[0][..], &copy[1][..], &copy[2][..], &copy[3][..]]);
+        let bits = |v: [F4; 4]| v.map(|c| c.lanes().map(f32::to_bits));
+        for s in 0..n - 4 {
+            assert_eq!(bits(opaque.four(s)), bits(planes.four(s)), "four({s})");
+            assert_eq!(
+                opaque.alpha4(s).lanes().map(f32::to_bits),
+                planes.alpha4(s).lanes().map(f32::to_bits),
+                "alpha4({s})"
+            );
+            let rgb4 = |l: &dyn Fn(usize) -> [F4; 3]| l(s).map(|c| c.lanes().map(f32::to_bits));
+            assert_eq!(
+                rgb4(&|s| opaque.rgb4(s)),
+                rgb4(&|s| planes.rgb4(s)),
+                "rgb4({s})"
+            );
+        }
+        for s in 0..n {
+            assert_eq!(
+                opaque.one(s).map(f32::to_bits),
+                planes.one(s).map(f32::to_bits),
+                "one({s})"
+            );
+        }
+        let (a, b) = (opaque.slice(5, 20), planes.slice(5, 20));
+        for s in 0..20 {
+            assert_eq!(
+                a.one(s).map(f32::to_bits),
+                b.one(s).map(f32::to_bits),
+                "slice one({s})"
+            );
+        }
     }
 
     #[test]

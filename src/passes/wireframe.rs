@@ -36,6 +36,10 @@ pub struct Under {
     pub depth: PlaneId,
     /// 3 channels (opaque where `tri` is covered) or 4 (premultiplied).
     pub color: PlaneId,
+    /// With a premultiplied `color` (`transparency.color`): the opaque
+    /// colour, what `color` holds in the tiles without translucent
+    /// triangles (where the transparency pass leaves it zero).
+    pub opaque: Option<PlaneId>,
 }
 
 /// How far (samples) from an edge a line of `width` pixels at `factor`
@@ -50,6 +54,9 @@ pub fn add(graph: &mut Graph, setup: Arc<Setup>, under: Option<Under>, line: Lin
     let mut pass = graph.pass("wireframe");
     if let Some(u) = under {
         pass.read(u.tri).read(u.depth).read(u.color);
+        if let (true, Some(opaque)) = (four, u.opaque) {
+            pass.read(opaque);
+        }
     }
     let out = pass.write("color", Format::F32, 4, Scope::Tile);
     pass.write("coverage", Format::F32, 1, Scope::Tile);
@@ -80,9 +87,13 @@ pub fn add(graph: &mut Graph, setup: Arc<Setup>, under: Option<Under>, line: Lin
             crate::bail!("wireframe: expected 4 channels")
         };
         let out = [&mut r[..n], &mut g[..n], &mut b[..n], &mut a[..n]];
-        let c = under.map(|_| &ctx.inputs[2]);
+        // The opaque colour where the premultiplied one is left zero.
+        let opaque = (four && setup.translucent_bin_of(t.index).is_empty())
+            .then(|| ctx.inputs.get(3))
+            .flatten();
+        let c = under.map(|_| opaque.unwrap_or(&ctx.inputs[2]));
         match (depth_test, c) {
-            (Some((ids, _)), Some(c)) if !four => {
+            (Some((ids, _)), Some(c)) if !four || opaque.is_some() => {
                 let rgb = [0, 1, 2].map(|k| &c.f32(k)[..n]);
                 over(line.color, cov, out, &OpaqueLayer(&ids[..n], rgb));
             }
