@@ -559,15 +559,13 @@ pub fn add_premultiplied(
             return Ok(());
         }
         let tile = (f, t.w as usize, t.h as usize, sw);
-        let finish = |[cr, cg, cb, ca]: [f32; 4]| {
-            let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, (ca * k).min(1.0));
-            (!(ca <= 0.0)).then(|| params.over_background([cr, cg, cb, ca], encode))
-        };
+        let finish = (&params, k, encode);
         // The opaque layer read where it is (no translucent triangle in the
         // tile) instead of a copy of it in the plane: the crankshaft
-        // example 234.4 → 216.9 M wasm fuel, same bytes. (The solid+wireframe
-        // teapot, whose resolve reads the wireframe's plane, 132.8 → 134.8 M:
-        // the generic loop came out dearer for the plane; not found why.)
+        // example 234.4 → 214.9 M wasm fuel, same bytes. (The solid+wireframe
+        // teapot, which reads the wireframe's plane, 132.8 → 133.4 M: its
+        // wireframe pass came out 0.6 M dearer in layout, not found why; the
+        // generic loop's pixel finished through an `Option`, 134.8 M.)
         match opaque {
             Some(layer) => resolve_layer(&layer, &mut rows, tile, finish),
             None => resolve_layer(&PremultipliedLayer(rgba_in), &mut rows, tile, finish),
@@ -579,18 +577,21 @@ pub fn add_premultiplied(
 
 /// One tile's pixels (`tile` = factor, width and height in pixels, row
 /// stride in samples) from the premultiplied samples of `layer`, each
-/// pixel's sums turned into its RGBA8 by `finish` (None: the background).
+/// pixel's sums scaled by `k` (opacity over the samples a pixel) and
+/// encoded by `encode` over the background of `params`.
 #[inline(always)]
 fn resolve_layer(
     layer: &impl Layer,
     rows: &mut Rows,
     (f, w, h, sw): (usize, usize, usize, usize),
-    finish: impl Fn([f32; 4]) -> Option<[u8; 4]>,
+    (params, k, encode): (&ResolveParams, f32, impl Fn(f32) -> u8 + Copy),
 ) {
     for py in 0..h {
         let (px_row, mut lum) = rows.row(py);
-        let mut put_sum = |px: usize, sum: [f32; 4]| {
-            if let Some(p) = finish(sum) {
+        let mut put_sum = |px: usize, [cr, cg, cb, ca]: [f32; 4]| {
+            let (cr, cg, cb, ca) = (cr * k, cg * k, cb * k, (ca * k).min(1.0));
+            if !(ca <= 0.0) {
+                let p = params.over_background([cr, cg, cb, ca], encode);
                 put(px_row, &mut lum, px, p);
             }
         };

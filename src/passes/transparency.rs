@@ -71,7 +71,7 @@ pub fn add<'a>(
             // (`OpaqueLayer`) instead of a copy of it, and the plane holds
             // zero, for dumps. (Copied, four samples at a time, it cost the
             // crankshaft example 27.8 M of its 234.4 M wasm fuel; read where
-            // it is, 216.9 M in all.)
+            // it is, 214.9 M in all.)
             let n = (tw * th) as usize;
             for p in [r, g, b, a] {
                 p[..n].fill(0.0);
