@@ -329,10 +329,18 @@ impl Layer for NoLayer {
     }
 }
 
+impl OpaqueLayer<'_> {
+    /// Which of samples `s..s + 4` the surface covers.
+    #[inline(always)]
+    fn covered(&self, s: usize) -> U4 {
+        U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not()
+    }
+}
+
 impl Layer for OpaqueLayer<'_> {
     #[inline(always)]
     fn four(&self, s: usize) -> [F4; 4] {
-        let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
+        let covered = self.covered(s);
         let (zero, one) = (F4::splat(0.0), F4::splat(1.0));
         let chan = |p: &[f32]| covered.select_f(F4::load(&four_of(p, s)).max(zero).min(one), zero);
         [
@@ -344,8 +352,7 @@ impl Layer for OpaqueLayer<'_> {
     }
     #[inline(always)]
     fn alpha4(&self, s: usize) -> F4 {
-        let covered = U4::load(&four_of(self.0, s)).eq(U4::splat(NONE)).not();
-        covered.select_f(F4::splat(1.0), F4::splat(0.0))
+        self.covered(s).select_f(F4::splat(1.0), F4::splat(0.0))
     }
     #[inline(always)]
     fn one(&self, s: usize) -> [f32; 4] {
